@@ -1,0 +1,36 @@
+cmake_minimum_required(VERSION 3.22)
+project(jawsim VERSION 0.1.0 LANGUAGES CXX)
+
+# jawsim: a movable jaw with a two-layer face skin (after Guedukbay 1997).
+# Every dependency is found here, even those only later features use, so a
+# missing package fails the configure step once, with the Debian package named.
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(JAWSIM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(JAWSIM_NATIVE "Compile for this machine's CPU (-march=native)" OFF)
+option(JAWSIM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(JAWSIM_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(JawsimDependencies)
+include(JawsimWarnings)
+
+# Where the binary finds its bundled scenes and meshes unless JAWSIM_ASSETS says otherwise.
+set(JAWSIM_ASSET_DIR "${CMAKE_CURRENT_SOURCE_DIR}/assets")
+
+add_subdirectory(src)
+
+if(JAWSIM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(JAWSIM_BUILD_BENCHMARKS)
+  add_subdirectory(tools/bench)
+endif()

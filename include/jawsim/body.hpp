@@ -1,0 +1,96 @@
+#pragma once
+/// \file body.hpp
+/// The rigid bodies that skin anchors can be fixed in, and the interface through
+/// which the skin asks where they are at any time inside a step.
+
+#include <Eigen/Geometry>
+
+#include <array>
+#include <optional>
+#include <string_view>
+
+namespace jawsim {
+
+using Vec3 = Eigen::Vector3d;
+using Iso3 = Eigen::Isometry3d;
+
+/// The bodies an anchor may name. `kWorld` never moves; `kSkull` is static in the
+/// head frame but named separately so a future moving head needs no scene change;
+/// `kMandible` moves with the jaw.
+enum class BodyId : int { kWorld = 0, kSkull = 1, kMandible = 2 };
+inline constexpr int kBodyCount = 3;
+
+/// Scene-file name of a body ("world", "skull", "mandible").
+const char* body_name(BodyId body);
+/// Inverse of body_name; empty for an unknown name.
+std::optional<BodyId> body_from_name(std::string_view name);
+
+/// Pose and velocity of one body B in the world frame W at one instant.
+struct BodyKinematics {
+  Iso3 X_WB = Iso3::Identity();  ///< world-from-body transform
+  Vec3 w_WB = Vec3::Zero();      ///< angular velocity of B in W, rad/s
+  Vec3 v_WBo = Vec3::Zero();     ///< velocity of B's origin in W, m/s
+
+  /// Position in W of a point fixed in B, given in B (p_BQ -> p_WQ).
+  Vec3 point_position(const Vec3& p_BQ) const { return X_WB * p_BQ; }
+  /// Velocity in W of a point fixed in B: v_WBo + w_WB x (R_WB p_BQ).
+  Vec3 point_velocity(const Vec3& p_BQ) const { return v_WBo + w_WB.cross(X_WB.linear() * p_BQ); }
+};
+
+using AllBodyKinematics = std::array<BodyKinematics, kBodyCount>;
+
+/// Where the bodies are. The skin integrators query it at arbitrary stage times
+/// inside [t_prepared_from, t_prepared_to]; a simulated rig (Bullet) steps ahead in
+/// prepare() and interpolates, a prescribed motion answers analytically.
+class BodyMotion {
+ public:
+  virtual ~BodyMotion() = default;
+  /// Make kinematics() valid for every t up to t_s (a rig steps its world here).
+  virtual void prepare(double t_s) { (void)t_s; }
+  /// Kinematics of every body at time t_s.
+  virtual void kinematics(double t_s, AllBodyKinematics& out) const = 0;
+};
+
+/// Every body at rest at the identity pose.
+class StaticBodies final : public BodyMotion {
+ public:
+  void kinematics(double t_s, AllBodyKinematics& out) const override;
+};
+
+/// A prescribed (kinematic) sinusoidal motion of one body, the others static: a
+/// rotation by angle(t) = amplitude_rad * sin(2 pi f t + phase) about the axis
+/// through pivot_W, plus a translation translation_W * sin(2 pi f t + phase).
+/// At t = 0 with phase 0 the body is at the identity. Used by tests and lattice
+/// scenes before the jaw rig exists; its velocities are exact derivatives.
+struct SinusoidalMotionSpec {
+  BodyId body = BodyId::kMandible;
+  Vec3 pivot_W = Vec3::Zero();        ///< point on the rotation axis, m
+  Vec3 axis_W = Vec3::UnitX();        ///< rotation axis (unit), world frame
+  double amplitude_rad = 0.0;         ///< rotation amplitude, rad
+  Vec3 translation_W = Vec3::Zero();  ///< translation amplitude, m
+  double frequency_hz = 1.0;          ///< > 0
+  double phase_rad = 0.0;
+};
+
+class SinusoidalMotion final : public BodyMotion {
+ public:
+  explicit SinusoidalMotion(const SinusoidalMotionSpec& spec);
+  void kinematics(double t_s, AllBodyKinematics& out) const override;
+  const SinusoidalMotionSpec& spec() const { return spec_; }
+
+ private:
+  SinusoidalMotionSpec spec_;
+};
+
+/// Every body held at the pose another motion gives at t_frozen_s, at rest.
+/// Rest mode relaxes the skin against this while pseudo-time runs.
+class FrozenMotion final : public BodyMotion {
+ public:
+  FrozenMotion(const BodyMotion& source, double t_frozen_s);
+  void kinematics(double t_s, AllBodyKinematics& out) const override;
+
+ private:
+  AllBodyKinematics frozen_{};
+};
+
+}  // namespace jawsim

@@ -1,0 +1,78 @@
+#pragma once
+/// \file scene.hpp
+/// A scene: what to simulate, for how long, how, and what to write. Loaded from the
+/// JSON scene file of shared/contract.md, validated key by key; command-line
+/// overrides replace scene values and are validated the same way.
+
+#include "jawsim/body.hpp"
+#include "jawsim/integrator.hpp"
+#include "jawsim/skin_model.hpp"
+#include "jawsim/skin_state.hpp"
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+
+namespace jawsim {
+
+enum class SkinBackend { kLattice, kBullet };
+const char* skin_backend_name(SkinBackend backend);
+
+struct OutputConfig {
+  bool trace = false;   ///< write trace.csv
+  bool render = false;  ///< write frames (rendering comes with the renderer)
+};
+
+/// Rest mode (the seed's "move the outer layer until springs come to rest"): at each
+/// frame the bodies move to the frame's pose and the skin relaxes in pseudo-time.
+struct RestMode {
+  bool enabled = false;
+  RelaxConfig relax;
+};
+
+struct Scene {
+  std::string file;  ///< path as given, for messages
+  std::string name;
+  double duration_s = 1.0;  ///< > 0
+  int fps = 30;             ///< output frames per second, > 0
+  IntegratorConfig integrator;
+  RestMode rest;
+  SkinBackend skin_backend = SkinBackend::kLattice;
+  std::shared_ptr<const SkinModel> skin;  ///< the outer layer lattice
+  SkinState initial;                      ///< state at t = 0
+  std::optional<SinusoidalMotionSpec> kinematic_motion;
+  OutputConfig output;
+
+  /// Output frame count: frames at t = k / fps for k = 0 .. floor(duration * fps).
+  int frame_count() const;
+};
+
+/// Reads and validates a scene file. Throws InputError naming the file, the key path
+/// and the problem.
+Scene load_scene(const std::filesystem::path& file);
+/// The same from JSON text; `file_label` names the source in messages.
+Scene parse_scene(const std::string& json_text, const std::string& file_label);
+
+/// Command-line values that replace the scene's (unset = keep the scene's).
+struct Overrides {
+  std::optional<Method> method;
+  std::optional<double> dt_s;
+  std::optional<bool> adaptive;
+  std::optional<double> rtol;
+  std::optional<double> atol_m;
+  std::optional<SkinBackend> skin;
+  std::optional<double> duration_s;
+  std::optional<int> fps;
+  bool trace = false;
+  bool no_render = false;
+};
+
+/// Applies overrides and re-validates; throws InputError("command line", "--dt", ...).
+void apply_overrides(Scene& scene, const Overrides& overrides);
+
+/// The folder holding the bundled scenes and meshes: $JAWSIM_ASSETS if set, else the
+/// source tree's assets/ (compiled in).
+std::filesystem::path asset_dir();
+
+}  // namespace jawsim

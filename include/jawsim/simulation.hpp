@@ -1,0 +1,41 @@
+#pragma once
+/// \file simulation.hpp
+/// Runs a scene frame by frame and hands each frame to a sink: the runner writes
+/// files from it, tests and the study keep positions in memory.
+
+#include "jawsim/integrator.hpp"
+#include "jawsim/scene.hpp"
+
+#include <memory>
+
+namespace jawsim {
+
+/// Receives the state at each output frame t_k = k / fps (and rest-mode reports).
+class FrameSink {
+ public:
+  virtual ~FrameSink() = default;
+  virtual void on_frame(int frame, const SkinState& state) = 0;
+  virtual void on_rest(int frame, const RelaxResult& result) {
+    (void)frame;
+    (void)result;
+  }
+};
+
+struct SimulationResult {
+  AdvanceResult outcome;     ///< ok, or when/where/why it diverged
+  int frames = 0;            ///< frames handed to the sink
+  double sim_time_s = 0.0;   ///< simulated time reached
+  double wall_time_s = 0.0;  ///< wall-clock time of the integration
+  StepStats stats;
+  long long rest_steps = 0;    ///< rest mode: steps over all frames
+  int rest_not_converged = 0;  ///< rest mode: frames that hit max_steps_per_frame
+};
+
+/// The body motion a scene asks for (static bodies when it names none).
+std::unique_ptr<BodyMotion> make_body_motion(const Scene& scene);
+
+/// Integrates the scene's skin from t = 0 to duration_s, calling sink at every frame
+/// (frame 0 included). A diverged run stops at the failing step.
+SimulationResult simulate(const Scene& scene, FrameSink* sink);
+
+}  // namespace jawsim

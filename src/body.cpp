@@ -1,0 +1,59 @@
+#include "jawsim/body.hpp"
+
+#include <cmath>
+
+namespace jawsim {
+
+const char* body_name(BodyId body) {
+  switch (body) {
+    case BodyId::kWorld: return "world";
+    case BodyId::kSkull: return "skull";
+    case BodyId::kMandible: return "mandible";
+  }
+  return "?";
+}
+
+std::optional<BodyId> body_from_name(std::string_view name) {
+  for (BodyId b : {BodyId::kWorld, BodyId::kSkull, BodyId::kMandible}) {
+    if (name == body_name(b)) return b;
+  }
+  return std::nullopt;
+}
+
+void StaticBodies::kinematics(double /*t_s*/, AllBodyKinematics& out) const {
+  out.fill(BodyKinematics{});
+}
+
+SinusoidalMotion::SinusoidalMotion(const SinusoidalMotionSpec& spec) : spec_(spec) {
+  spec_.axis_W.normalize();
+}
+
+void SinusoidalMotion::kinematics(double t_s, AllBodyKinematics& out) const {
+  out.fill(BodyKinematics{});
+  const double omega = 2.0 * M_PI * spec_.frequency_hz;
+  const double s = std::sin(omega * t_s + spec_.phase_rad);
+  const double c = std::cos(omega * t_s + spec_.phase_rad);
+  // p_W = pivot + R (p_B - pivot) + d(t): rotation about the axis through the pivot.
+  const Eigen::Matrix3d R_WB(Eigen::AngleAxisd(spec_.amplitude_rad * s, spec_.axis_W));
+  const Vec3 d_W = spec_.translation_W * s;
+  BodyKinematics& k = out[static_cast<int>(spec_.body)];
+  k.X_WB.linear() = R_WB;
+  k.X_WB.translation() = spec_.pivot_W - R_WB * spec_.pivot_W + d_W;
+  // Velocity of a point: w x (R (p_B - pivot)) + d'; the origin has p_B = 0.
+  k.w_WB = spec_.axis_W * (spec_.amplitude_rad * omega * c);
+  k.v_WBo = k.w_WB.cross(-(R_WB * spec_.pivot_W)) + spec_.translation_W * (omega * c);
+}
+
+FrozenMotion::FrozenMotion(const BodyMotion& source, double t_frozen_s) {
+  source.kinematics(t_frozen_s, frozen_);
+  for (BodyKinematics& k : frozen_) {
+    k.w_WB.setZero();
+    k.v_WBo.setZero();
+  }
+}
+
+void FrozenMotion::kinematics(double /*t_s*/, AllBodyKinematics& out) const {
+  out = frozen_;
+}
+
+}  // namespace jawsim

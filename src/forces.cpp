@@ -1,0 +1,115 @@
+#include "jawsim/forces.hpp"
+
+#include <cmath>
+
+namespace jawsim {
+
+namespace {
+
+// Force on node a of a spring (or anchor) from l = x_a - x_b and w = v_a - v_b:
+//   f_a = -ks (|l| - r) l/|l| - kd (w . u) u.
+// At |l| = 0 the direction is undefined: a zero-rest spring has the continuous limit
+// -ks l = 0 there, and any other spring gets no direction, hence zero force. Both
+// branches avoid 0/0, so no NaN can arise from coincident nodes.
+inline void spring_force(double lx, double ly, double lz, double wx, double wy, double wz,
+                         double rest, double ks, double kd, double& fx, double& fy, double& fz) {
+  const double len2 = lx * lx + ly * ly + lz * lz;
+  if (len2 > 0.0) {
+    const double len = std::sqrt(len2);
+    const double inv_len = 1.0 / len;
+    const double along = (lx * wx + ly * wy + lz * wz) * inv_len;  // w . u, m/s
+    // -(ks (len - r) + kd (w.u)) u, with u = l / len.
+    const double c = -(ks * (len - rest) + kd * along) * inv_len;
+    fx = c * lx;
+    fy = c * ly;
+    fz = c * lz;
+  } else {
+    fx = fy = fz = 0.0;
+  }
+}
+
+}  // namespace
+
+void add_spring_forces(const SkinModel& model, const double* x, const double* v, double* f) {
+  const Spring* springs = model.springs.data();
+  const std::size_t count = model.springs.size();
+  for (std::size_t k = 0; k < count; ++k) {
+    const Spring& s = springs[k];
+    const double* xa = x + 3 * s.a;
+    const double* xb = x + 3 * s.b;
+    const double* va = v + 3 * s.a;
+    const double* vb = v + 3 * s.b;
+    double fx, fy, fz;
+    spring_force(xa[0] - xb[0], xa[1] - xb[1], xa[2] - xb[2], va[0] - vb[0], va[1] - vb[1],
+                 va[2] - vb[2], s.rest_m, s.ks, s.kd, fx, fy, fz);
+    double* fa = f + 3 * s.a;
+    double* fb = f + 3 * s.b;
+    fa[0] += fx;
+    fa[1] += fy;
+    fa[2] += fz;
+    fb[0] -= fx;
+    fb[1] -= fy;
+    fb[2] -= fz;
+  }
+}
+
+void add_anchor_forces(const SkinModel& model, const AllBodyKinematics& bodies, const double* x,
+                       const double* v, double* f) {
+  for (const Anchor& an : model.anchors) {
+    const BodyKinematics& body = bodies[static_cast<int>(an.body)];
+    const Vec3 p_WQ = body.point_position(an.p_BQ);
+    const Vec3 v_WQ = body.point_velocity(an.p_BQ);
+    const double* xn = x + 3 * an.node;
+    const double* vn = v + 3 * an.node;
+    double fx, fy, fz;
+    spring_force(xn[0] - p_WQ.x(), xn[1] - p_WQ.y(), xn[2] - p_WQ.z(), vn[0] - v_WQ.x(),
+                 vn[1] - v_WQ.y(), vn[2] - v_WQ.z(), an.rest_m, an.ks, an.kd, fx, fy, fz);
+    double* fn = f + 3 * an.node;
+    fn[0] += fx;
+    fn[1] += fy;
+    fn[2] += fz;
+  }
+}
+
+void compute_net_forces(const SkinModel& model, const AllBodyKinematics& bodies, const double* x,
+                        const double* v, double* f) {
+  const int n = model.node_count();
+  const double c = model.node_damping;
+  const Vec3& g = model.gravity;
+  for (int i = 0; i < n; ++i) {
+    const double m = model.mass_kg[i];
+    for (int d = 0; d < 3; ++d) f[3 * i + d] = m * g[d] - c * v[3 * i + d];
+  }
+  add_spring_forces(model, x, v, f);
+  add_anchor_forces(model, bodies, x, v, f);
+}
+
+namespace {
+double spring_energy(const Vec3& l, double rest, double ks) {
+  const double stretch = l.norm() - rest;
+  return 0.5 * ks * stretch * stretch;
+}
+}  // namespace
+
+double potential_energy(const SkinModel& model, const AllBodyKinematics& bodies, const double* x) {
+  auto node = [x](int i) { return Eigen::Map<const Vec3>(x + 3 * i); };
+  double e = 0.0;
+  for (const Spring& s : model.springs) e += spring_energy(node(s.a) - node(s.b), s.rest_m, s.ks);
+  for (const Anchor& a : model.anchors) {
+    const Vec3 p_WQ = bodies[static_cast<int>(a.body)].point_position(a.p_BQ);
+    e += spring_energy(node(a.node) - p_WQ, a.rest_m, a.ks);
+  }
+  for (int i = 0; i < model.node_count(); ++i) e -= model.mass_kg[i] * model.gravity.dot(node(i));
+  return e;
+}
+
+double kinetic_energy(const SkinModel& model, const double* v) {
+  double e = 0.0;
+  for (int i = 0; i < model.node_count(); ++i) {
+    const Eigen::Map<const Vec3> vi(v + 3 * i);
+    e += 0.5 * model.mass_kg[i] * vi.squaredNorm();
+  }
+  return e;
+}
+
+}  // namespace jawsim

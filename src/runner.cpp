@@ -1,0 +1,138 @@
+#include "jawsim/runner.hpp"
+
+#include "jawsim/output_dir.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <stdexcept>
+
+namespace jawsim {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+/// A C stdio file that throws on failure: the output files are large and simple,
+/// and printf with %.17g gives round-trip doubles cheaply.
+class CsvFile {
+ public:
+  CsvFile(const fs::path& path, const char* header) : path_(path) {
+    file_ = std::fopen(path.c_str(), "w");
+    if (file_ == nullptr) throw std::runtime_error("cannot write " + path.string());
+    std::fputs(header, file_);
+  }
+  ~CsvFile() {
+    if (file_ != nullptr) std::fclose(file_);
+  }
+  CsvFile(const CsvFile&) = delete;
+  CsvFile& operator=(const CsvFile&) = delete;
+  std::FILE* get() { return file_; }
+  void close() {
+    const bool bad = std::ferror(file_) != 0;
+    const bool close_failed = std::fclose(file_) != 0;
+    file_ = nullptr;
+    if (bad || close_failed) throw std::runtime_error("error writing " + path_.string());
+  }
+
+ private:
+  fs::path path_;
+  std::FILE* file_ = nullptr;
+};
+
+/// Writes trace.csv (t,node,x,y,z) and rest.csv from the frames it receives.
+class FileSink final : public FrameSink {
+ public:
+  FileSink(const Scene& scene, const fs::path& dir) {
+    if (scene.output.trace) trace_ = std::make_unique<CsvFile>(dir / "trace.csv", "t,node,x,y,z\n");
+    if (scene.rest.enabled) {
+      rest_ = std::make_unique<CsvFile>(dir / "rest.csv",
+                                        "frame,t,steps,converged,max_speed_mps,max_force_N\n");
+      fps_ = scene.fps;
+    }
+  }
+  void on_frame(int /*frame*/, const SkinState& s) override {
+    if (!trace_) return;
+    for (int i = 0; i < s.node_count(); ++i) {
+      const Eigen::Vector3d x = s.x(i);
+      std::fprintf(trace_->get(), "%.17g,%d,%.17g,%.17g,%.17g\n", s.t_s, i, x.x(), x.y(), x.z());
+    }
+  }
+  void on_rest(int frame, const RelaxResult& r) override {
+    std::fprintf(rest_->get(), "%d,%.17g,%lld,%d,%.17g,%.17g\n", frame,
+                 static_cast<double>(frame) / fps_, r.steps, r.converged ? 1 : 0, r.max_speed_mps,
+                 r.max_force_N);
+  }
+  void close() {
+    if (trace_) trace_->close();
+    if (rest_) rest_->close();
+  }
+
+ private:
+  std::unique_ptr<CsvFile> trace_, rest_;
+  int fps_ = 1;
+};
+
+nlohmann::json summary_json(const Scene& scene, const SimulationResult& r) {
+  const SkinModel& m = *scene.skin;
+  const IntegratorConfig& c = scene.integrator;
+  nlohmann::json j;
+  j["status"] = r.outcome.ok() ? "ok" : "diverged";
+  j["method"] = method_name(c.method);
+  j["adaptive"] = c.adaptive;
+  j["skin"] = skin_backend_name(scene.skin_backend);
+  j["nodes"] = m.node_count();
+  j["springs"] = m.spring_count();
+  j["anchors"] = m.anchor_count();
+  j["frames"] = r.frames;
+  j["sim_time_s"] = r.sim_time_s;
+  j["wall_time_s"] = r.wall_time_s;
+  j["steps_accepted"] = r.stats.steps_accepted;
+  j["steps_rejected"] = r.stats.steps_rejected;
+  j["force_evals"] = r.stats.force_evals;
+  j["dt_min_s"] = r.stats.steps_accepted > 0 ? nlohmann::json(r.stats.dt_min_s) : nlohmann::json();
+  j["dt_max_s"] = r.stats.steps_accepted > 0 ? nlohmann::json(r.stats.dt_max_s) : nlohmann::json();
+  j["scene"] = scene.file;
+  j["name"] = scene.name;
+  j["duration_s"] = scene.duration_s;
+  j["fps"] = scene.fps;
+  j["dt_s"] = c.dt_s;
+  j["rtol"] = c.rtol;
+  j["atol_m"] = c.atol_m;
+  j["omega_max_gershgorin_rad_s"] = gershgorin_omega_max(m);
+  if (!r.outcome.ok()) {
+    j["reason"] = r.outcome.reason;
+    j["diverged_at_s"] = r.outcome.t_s;
+    j["diverged_node"] = r.outcome.node >= 0 ? nlohmann::json(r.outcome.node) : nlohmann::json();
+  }
+  if (scene.rest.enabled) {
+    j["rest_mode"] = {{"steps", r.rest_steps},
+                      {"frames_not_converged", r.rest_not_converged},
+                      {"speed_tol_mps", scene.rest.relax.speed_tol_mps},
+                      {"force_tol_N", scene.rest.relax.force_tol_N}};
+  }
+  return j;
+}
+
+void write_text(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  out.close();
+  if (!out) throw std::runtime_error("error writing " + path.string());
+}
+
+}  // namespace
+
+SimulationResult run_scene(const Scene& scene, const fs::path& out_dir) {
+  StagedOutputDir out(out_dir);
+  FileSink sink(scene, out.staging());
+  const SimulationResult result = simulate(scene, &sink);
+  sink.close();
+  write_text(out.staging() / "summary.json", summary_json(scene, result).dump(2) + "\n");
+  out.commit();
+  return result;
+}
+
+}  // namespace jawsim

@@ -1,0 +1,22 @@
+include(GoogleTest)
+
+# jawsim_add_test(<name> <sources...>): one gtest binary, its cases discovered by ctest.
+function(jawsim_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE jawsim_core GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    JAWSIM_BINARY="$<TARGET_FILE:jawsim>"
+    JAWSIM_SOURCE_ASSETS="${JAWSIM_ASSET_DIR}")
+  jawsim_target_defaults(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+jawsim_add_test(test_forces test_forces.cpp)
+jawsim_add_test(test_integrators test_integrators.cpp)
+jawsim_add_test(test_rest_mode test_rest_mode.cpp)
+jawsim_add_test(test_scene test_scene.cpp)
+jawsim_add_test(test_cli test_cli.cpp)
+# Replaces global operator new to count allocations: a binary of its own.
+jawsim_add_test(test_no_allocation test_no_allocation.cpp)
+add_dependencies(test_cli jawsim)

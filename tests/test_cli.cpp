@@ -1,0 +1,225 @@
+// The jawsim binary as users and scripts see it: exit codes, one-line errors,
+// the output folder replaced whole or left alone, and the contract's files.
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <sys/wait.h>
+#include <unistd.h>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct Outcome {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("jawsim_cli_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  Outcome jawsim(const std::string& args, const fs::path& cwd = {}) {
+    const fs::path o = dir_ / "stdout.txt", e = dir_ / "stderr.txt";
+    std::string cmd;
+    if (!cwd.empty()) cmd = "cd '" + cwd.string() + "' && ";
+    cmd += std::string("'") + JAWSIM_BINARY + "' " + args + " >'" + o.string() + "' 2>'" +
+           e.string() + "' </dev/null";
+    const int status = std::system(cmd.c_str());
+    Outcome r;
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    r.out = read_file(o);
+    r.err = read_file(e);
+    return r;
+  }
+
+  fs::path write_scene(const std::string& name, const json& j) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p) << j.dump(2);
+    return p;
+  }
+
+  static json chain_scene() {
+    return json::parse(R"({
+      "duration_s": 0.5, "fps": 20,
+      "integrator": {"method": "rk4", "dt_s": 0.001},
+      "skin": {"lattice": {
+        "nodes": [{"x": [0.1, 0, 0], "mass_kg": 1.0}, {"x": [0.2, 0, 0], "mass_kg": 0.5}],
+        "springs": [{"a": 0, "b": 1, "ks": 100.0, "rest_m": 0.05}],
+        "anchors": [{"node": 0, "body": "world", "point": [0, 0, 0], "ks": 100.0, "rest_m": 0.0}]}},
+      "output": {"trace": true}})");
+  }
+
+  static int lines(const std::string& s) {
+    return static_cast<int>(std::count(s.begin(), s.end(), '\n'));
+  }
+
+  // Staging folders left beside the output would be half-written results.
+  bool no_staging_left() const {
+    for (const auto& e : fs::directory_iterator(dir_)) {
+      if (e.path().filename().string().find(".staging-") != std::string::npos) return false;
+    }
+    return true;
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(Cli, RunWritesTheContractSummaryAndTrace) {
+  const fs::path scene = write_scene("chain.json", chain_scene());
+  const Outcome r = jawsim("run '" + scene.string() + "' --out '" + (dir_ / "out").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json s = json::parse(read_file(dir_ / "out" / "summary.json"));
+  for (const char* key : {"status", "method", "adaptive", "skin", "nodes", "springs", "anchors",
+                          "frames", "sim_time_s", "wall_time_s", "steps_accepted", "steps_rejected",
+                          "force_evals", "dt_min_s", "dt_max_s"}) {
+    EXPECT_TRUE(s.contains(key)) << key;
+  }
+  EXPECT_EQ(s["status"], "ok");
+  EXPECT_EQ(s["method"], "rk4");
+  EXPECT_EQ(s["skin"], "lattice");
+  EXPECT_EQ(s["nodes"], 2);
+  EXPECT_EQ(s["frames"], 11);
+  EXPECT_EQ(s["sim_time_s"], 0.5);
+  EXPECT_EQ(s["steps_accepted"], 500);
+  EXPECT_EQ(s["force_evals"], 2000);
+  std::istringstream trace(read_file(dir_ / "out" / "trace.csv"));
+  std::string line;
+  std::getline(trace, line);
+  EXPECT_EQ(line, "t,node,x,y,z");
+  int rows = 0;
+  while (std::getline(trace, line)) {
+    const int frame = rows / 2;
+    EXPECT_EQ(std::strtod(line.c_str(), nullptr), static_cast<double>(frame) / 20.0) << line;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 2 * 11);
+  EXPECT_TRUE(no_staging_left());
+}
+
+TEST_F(Cli, OverridesReachTheRun) {
+  const fs::path scene = write_scene("chain.json", chain_scene());
+  const Outcome r = jawsim("run '" + scene.string() + "' --out '" + (dir_ / "out").string() +
+                           "' --method midpoint --adaptive --rtol 1e-5 --atol 1e-9 --fps 10 "
+                           "--duration 0.3");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json s = json::parse(read_file(dir_ / "out" / "summary.json"));
+  EXPECT_EQ(s["method"], "midpoint");
+  EXPECT_EQ(s["adaptive"], true);
+  EXPECT_EQ(s["frames"], 4);
+  EXPECT_EQ(s["rtol"], 1e-5);
+  EXPECT_GT(s["steps_accepted"].get<int>(), 0);
+}
+
+TEST_F(Cli, InvalidSceneExits2WithOneLineAndLeavesTheOutputAlone) {
+  json j = chain_scene();
+  j["skin"]["lattice"]["springs"][0]["b"] = 7;
+  const fs::path scene = write_scene("bad.json", j);
+  fs::create_directories(dir_ / "out");
+  std::ofstream(dir_ / "out" / "earlier.txt") << "earlier result";
+  const Outcome r = jawsim("run '" + scene.string() + "' --out '" + (dir_ / "out").string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_EQ(r.err, "jawsim: " + scene.string() +
+                       ": skin.lattice.springs[0].b: node index 7 out of range (2 nodes)\n");
+  EXPECT_EQ(read_file(dir_ / "out" / "earlier.txt"), "earlier result");
+  EXPECT_TRUE(no_staging_left());
+}
+
+TEST_F(Cli, DivergedRunExits3AndStillWritesItsSummary) {
+  json j = chain_scene();
+  j["integrator"] = {{"method", "euler"}, {"dt_s", 0.05}};
+  j["duration_s"] = 200.0;
+  j["fps"] = 1;
+  const fs::path scene = write_scene("unstable.json", j);
+  const Outcome r = jawsim("run '" + scene.string() + "' --out '" + (dir_ / "out").string() + "'");
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  const json s = json::parse(read_file(dir_ / "out" / "summary.json"));
+  EXPECT_EQ(s["status"], "diverged");
+  EXPECT_LT(s["sim_time_s"].get<double>(), 200.0);
+  EXPECT_TRUE(s.contains("reason"));
+  EXPECT_GE(s["diverged_node"].get<int>(), 0);
+}
+
+TEST_F(Cli, SuccessfulRunReplacesTheFolderWhole) {
+  const fs::path scene = write_scene("chain.json", chain_scene());
+  fs::create_directories(dir_ / "out");
+  std::ofstream(dir_ / "out" / "stale.txt") << "old";
+  ASSERT_EQ(
+      jawsim("run '" + scene.string() + "' --out '" + (dir_ / "out").string() + "'").exit_code, 0);
+  EXPECT_FALSE(fs::exists(dir_ / "out" / "stale.txt"));
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "summary.json"));
+  EXPECT_TRUE(no_staging_left());
+}
+
+TEST_F(Cli, BadArgumentsExit2WithOneLine) {
+  const fs::path scene = write_scene("chain.json", chain_scene());
+  const std::string base = "run '" + scene.string() + "' --out '" + (dir_ / "out").string() + "' ";
+  struct Case {
+    std::string args, expect;
+  };
+  const std::vector<Case> cases = {
+      {base + "--method leapfrog",
+       "jawsim: command line: --method: unknown method 'leapfrog' (expected euler, midpoint or "
+       "rk4)\n"},
+      {base + "--dt -0.1", "jawsim: command line: --dt: must be a finite number > 0, got -0.1\n"},
+      {base + "--skin havok",
+       "jawsim: command line: --skin: unknown skin 'havok' (expected lattice or bullet)\n"},
+      {base + "--frobnicate", ""},
+      {base + "--adaptive --fixed", ""},
+      {"run '" + (dir_ / "missing.json").string() + "' --out x",
+       "jawsim: " + (dir_ / "missing.json").string() + ": cannot open the scene file\n"},
+  };
+  for (const Case& c : cases) {
+    const Outcome r = jawsim(c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args;
+    EXPECT_EQ(lines(r.err), 1) << c.args << ": " << r.err;
+    if (!c.expect.empty()) {
+      EXPECT_EQ(r.err, c.expect);
+    }
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
+TEST_F(Cli, OutputPathThatIsAFileIsRefused) {
+  const fs::path scene = write_scene("chain.json", chain_scene());
+  std::ofstream(dir_ / "file.txt") << "x";
+  const Outcome r =
+      jawsim("run '" + scene.string() + "' --out '" + (dir_ / "file.txt").string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "jawsim: command line: --out: '" + (dir_ / "file.txt").string() +
+                       "' exists and is not a folder\n");
+  EXPECT_EQ(read_file(dir_ / "file.txt"), "x");
+}
+
+TEST_F(Cli, BareJawsimRunsTheDefaultSceneIntoOut) {
+  const Outcome r = jawsim("", dir_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json s = json::parse(read_file(dir_ / "out" / "summary.json"));
+  EXPECT_EQ(s["status"], "ok");
+  EXPECT_GT(s["nodes"].get<int>(), 100);
+}
+
+}  // namespace

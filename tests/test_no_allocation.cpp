@@ -1,0 +1,72 @@
+// A step allocates nothing: global operator new is counted while stepping.
+
+#include "jawsim/integrator.hpp"
+#include "jawsim/lattice_builders.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+void* operator new(std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+
+namespace jawsim {
+namespace {
+
+TEST(Workspace, SteppingAllocatesNothing) {
+  GridLatticeSpec g;
+  g.nx = 12;
+  g.ny = 9;
+  g.anchor_ks = 5.0;
+  g.anchor_depth_m = 0.005;
+  g.split_y_m = 0.02;
+  g.gravity = Vec3(0, -9.81, 0);
+  g.node_damping = 0.02;  // so that rest mode converges for every method
+  SkinState s;
+  const SkinModel m = make_grid_lattice(g, &s);
+  SinusoidalMotionSpec spec;
+  spec.amplitude_rad = 0.2;
+  const SinusoidalMotion motion(spec);
+  for (Method method : {Method::kEuler, Method::kMidpoint, Method::kRk4}) {
+    for (bool adaptive : {false, true}) {
+      IntegratorConfig c;
+      c.method = method;
+      c.adaptive = adaptive;
+      c.dt_s = 1e-4;
+      c.rtol = 1e-5;
+      Integrator integ(m, c);
+      SkinState st = s;
+      integ.reset(st);
+      ASSERT_TRUE(integ.advance_to(st, motion, 0.01).ok());  // warm up
+      const long before = g_allocations.load();
+      const AdvanceResult r = integ.advance_to(st, motion, 0.05);
+      RelaxConfig rc;
+      rc.max_steps = 2000;
+      const RelaxResult rr = integ.relax(st, motion, rc);
+      const long after = g_allocations.load();
+      ASSERT_TRUE(r.ok());
+      ASSERT_TRUE(rr.advance.ok()) << rr.advance.reason;  // a divergence report may allocate
+      EXPECT_GT(rr.steps, 0);
+      EXPECT_EQ(after - before, 0) << method_name(method) << (adaptive ? " adaptive" : " fixed");
+      EXPECT_GT(integ.stats().steps_accepted, 10);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace jawsim

@@ -1,0 +1,108 @@
+// Rest mode (the seed's "until springs come to rest") against static equilibria
+// that can be written down: a hanging chain, a node following its anchor.
+
+#include "jawsim/scene.hpp"
+#include "jawsim/simulation.hpp"
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <vector>
+
+namespace jawsim {
+namespace {
+
+struct Recorder final : FrameSink {
+  std::vector<SkinState> frames;
+  std::vector<RelaxResult> rests;
+  void on_frame(int, const SkinState& s) override { frames.push_back(s); }
+  void on_rest(int, const RelaxResult& r) override { rests.push_back(r); }
+};
+
+// A vertical chain of n nodes hanging from a zero-rest anchor at the origin.
+nlohmann::json hanging_chain(int n, double mass, double ks, double ka, double rest, double g) {
+  nlohmann::json nodes = nlohmann::json::array(), springs = nlohmann::json::array();
+  for (int i = 0; i < n; ++i) {
+    nodes.push_back({{"x", {0.0, -rest * i, 0.0}}, {"mass_kg", mass}});
+    if (i + 1 < n) springs.push_back({{"a", i}, {"b", i + 1}, {"ks", ks}, {"rest_m", rest}});
+  }
+  return {
+      {"duration_s", 0.1},
+      {"fps", 10},
+      {"gravity", {0.0, -g, 0.0}},
+      {"integrator", {{"method", "rk4"}, {"dt_s", 2e-3}}},
+      {"rest", {{"speed_tol_mps", 1e-10}, {"force_tol_N", 1e-10}, {"max_steps_per_frame", 200000}}},
+      {"skin",
+       {{"lattice",
+         {{"nodes", nodes},
+          {"springs", springs},
+          {"anchors",
+           {{{"node", 0}, {"body", "world"}, {"point", {0, 0, 0}}, {"ks", ka}, {"rest_m", 0.0}}}},
+          {"node_damping", 0.05}}}}}};
+}
+
+TEST(RestMode, HangingChainReachesItsStaticEquilibrium) {
+  const int n = 8;
+  const double m = 0.01, k = 20.0, ka = 30.0, L = 0.01, g = 9.81;
+  const Scene scene = parse_scene(hanging_chain(n, m, k, ka, L, g).dump(), "chain.json");
+  ASSERT_TRUE(scene.rest.enabled);
+  Recorder rec;
+  const SimulationResult r = simulate(scene, &rec);
+  ASSERT_TRUE(r.outcome.ok()) << r.outcome.reason;
+  ASSERT_EQ(rec.frames.size(), 2u);
+  ASSERT_EQ(rec.rests.size(), 2u);
+  EXPECT_TRUE(rec.rests[0].converged);
+  EXPECT_GT(rec.rests[0].steps, 10);  // it had to sag into place
+  EXPECT_LT(rec.rests[1].steps, 5);   // and was already at rest next frame
+  EXPECT_EQ(r.rest_not_converged, 0);
+  // Spring i..i+1 carries the weight of the n-1-i nodes below it; the anchor all n.
+  double y = -n * m * g / ka;
+  for (int i = 0; i < n; ++i) {
+    EXPECT_NEAR(rec.frames[0].x(i).y(), y, 1e-9) << "node " << i;
+    EXPECT_NEAR(rec.frames[0].x(i).x(), 0.0, 1e-12);
+    y -= L + (n - 1 - i) * m * g / k;
+  }
+}
+
+TEST(RestMode, ReportsFramesThatDidNotConverge) {
+  nlohmann::json j = hanging_chain(5, 0.01, 20.0, 30.0, 0.01, 9.81);
+  j["rest"]["max_steps_per_frame"] = 5;
+  const Scene scene = parse_scene(j.dump(), "chain.json");
+  Recorder rec;
+  const SimulationResult r = simulate(scene, &rec);
+  ASSERT_TRUE(r.outcome.ok());
+  EXPECT_EQ(r.rest_not_converged, scene.frame_count());
+  for (const RelaxResult& rr : rec.rests) {
+    EXPECT_FALSE(rr.converged);
+    EXPECT_EQ(rr.steps, 5);
+    EXPECT_GT(rr.max_force_N, 1e-10);
+  }
+}
+
+TEST(RestMode, NodeFollowsItsMovingAnchorFrameByFrame) {
+  const double m = 0.02, ka = 40.0, g = 9.81, A = 0.005, f = 2.0;
+  const nlohmann::json j = {
+      {"duration_s", 0.5},
+      {"fps", 20},
+      {"gravity", {0.0, -g, 0.0}},
+      {"integrator", {{"method", "rk4"}, {"adaptive", true}, {"rtol", 1e-8}, {"atol_m", 1e-12}}},
+      {"rest", {{"speed_tol_mps", 1e-9}, {"force_tol_N", 1e-9}}},
+      {"kinematic_motion",
+       {{"body", "mandible"}, {"translation_m", {0.0, 0.0, A}}, {"frequency_hz", f}}},
+      {"skin",
+       {{"lattice",
+         {{"nodes", {{{"x", {0.0, 0.0, 0.0}}, {"mass_kg", m}}}},
+          {"anchors", {{{"node", 0}, {"body", "mandible"}, {"point", {0, 0, 0}}, {"ks", ka}}}},
+          {"node_damping", 0.5}}}}}};
+  const Scene scene = parse_scene(j.dump(), "follow.json");
+  Recorder rec;
+  ASSERT_TRUE(simulate(scene, &rec).outcome.ok());
+  ASSERT_EQ(static_cast<int>(rec.frames.size()), scene.frame_count());
+  for (const SkinState& s : rec.frames) {
+    EXPECT_NEAR(s.x(0).z(), A * std::sin(2 * M_PI * f * s.t_s), 1e-10) << "t " << s.t_s;
+    EXPECT_NEAR(s.x(0).y(), -m * g / ka, 1e-10);
+  }
+}
+
+}  // namespace
+}  // namespace jawsim
