@@ -1,0 +1,106 @@
+// Throughput of the lattice core: spring forces (springs per second) and one step of
+// each method, on grid lattices of about 1k, 10k and 100k nodes (the same builder
+// the scenes and tests use). Run: build/tools/bench/bench_skin
+//   --benchmark_counters_tabular=true
+
+#include "jawsim/forces.hpp"
+#include "jawsim/integrator.hpp"
+#include "jawsim/lattice_builders.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+
+namespace {
+
+using namespace jawsim;
+
+// A skin-like sheet: neighbour and shear springs (about 4 per node), every node
+// anchored to the skull or mandible, slightly stretched so no spring sits at rest.
+struct Sheet {
+  explicit Sheet(int nodes) {
+    GridLatticeSpec g;
+    g.nx = g.ny = static_cast<int>(std::lround(std::sqrt(static_cast<double>(nodes))));
+    g.spacing_m = 0.003;
+    g.mass_kg = 1e-4;
+    g.ks = 20.0;
+    g.kd = 1e-3;
+    g.anchor_ks = 5.0;
+    g.anchor_kd = 1e-3;
+    g.anchor_depth_m = 0.006;
+    g.split_y_m = 0.5 * g.ny * g.spacing_m;
+    g.node_damping = 0.01;
+    model = make_grid_lattice(g, &state);
+    for (int i = 0; i < state.node_count(); ++i) {
+      state.x(i) *= 1.01;
+      state.v(i) = Eigen::Vector3d(0.01, -0.02, 0.005);
+    }
+  }
+  SkinModel model;
+  SkinState state;
+};
+
+void BM_SpringForces(benchmark::State& st) {
+  const Sheet sheet(static_cast<int>(st.range(0)));
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(sheet.state.x_W.size());
+  for (auto _ : st) {
+    add_spring_forces(sheet.model, sheet.state.x_W.data(), sheet.state.v_W.data(), f.data());
+    benchmark::DoNotOptimize(f.data());
+    benchmark::ClobberMemory();
+  }
+  const double springs = sheet.model.spring_count();
+  st.counters["nodes"] = sheet.model.node_count();
+  st.counters["springs"] = springs;
+  st.counters["springs_per_s"] =
+      benchmark::Counter(springs, benchmark::Counter::kIsIterationInvariantRate);
+  st.counters["ns_per_spring"] = benchmark::Counter(
+      springs * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
+void BM_NetForces(benchmark::State& st) {
+  const Sheet sheet(static_cast<int>(st.range(0)));
+  Eigen::VectorXd f(sheet.state.x_W.size());
+  AllBodyKinematics bodies;
+  SinusoidalMotionSpec spec;
+  spec.amplitude_rad = 0.2;
+  SinusoidalMotion(spec).kinematics(0.1, bodies);
+  for (auto _ : st) {
+    compute_net_forces(sheet.model, bodies, sheet.state.x_W.data(), sheet.state.v_W.data(),
+                       f.data());
+    benchmark::DoNotOptimize(f.data());
+    benchmark::ClobberMemory();
+  }
+  st.counters["nodes"] = sheet.model.node_count();
+  st.counters["springs+anchors"] = sheet.model.spring_count() + sheet.model.anchor_count();
+}
+
+// One fixed step of a method (range 1: 0 Euler, 1 midpoint, 2 RK4).
+void BM_Step(benchmark::State& st) {
+  Sheet sheet(static_cast<int>(st.range(0)));
+  IntegratorConfig c;
+  c.method = static_cast<Method>(st.range(1));
+  c.dt_s = 1e-5;
+  Integrator integ(sheet.model, c);
+  integ.reset(sheet.state);
+  SinusoidalMotionSpec spec;
+  spec.amplitude_rad = 0.2;
+  const SinusoidalMotion motion(spec);
+  for (auto _ : st) {
+    integ.advance_to(sheet.state, motion, sheet.state.t_s + c.dt_s);
+    benchmark::DoNotOptimize(sheet.state.x_W.data());
+  }
+  st.SetLabel(method_name(c.method));
+  st.counters["nodes"] = sheet.model.node_count();
+  st.counters["node_steps_per_s"] =
+      benchmark::Counter(sheet.model.node_count(), benchmark::Counter::kIsIterationInvariantRate);
+}
+
+BENCHMARK(BM_SpringForces)->Arg(1024)->Arg(10000)->Arg(100489)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_NetForces)->Arg(1024)->Arg(10000)->Arg(100489)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Step)
+    ->ArgsProduct({{1024, 10000, 100489}, {0, 1, 2}})
+    ->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
