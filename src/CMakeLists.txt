@@ -1,15 +1,19 @@
 add_library(jawsim_core
+  active_set.cpp
   body.cpp
   errors.cpp
+  face_skin.cpp
   forces.cpp
   integrator.cpp
   json_reader.cpp
   lattice_builders.cpp
+  node_incidence.cpp
   output_dir.cpp
   runner.cpp
   scene.cpp
   simulation.cpp
   skin_model.cpp
+  surface_mesh.cpp
   workspace.cpp
 )
 target_include_directories(jawsim_core PUBLIC ${PROJECT_SOURCE_DIR}/include

@@ -31,7 +31,7 @@ SinusoidalMotion::SinusoidalMotion(const SinusoidalMotionSpec& spec) : spec_(spe
 void SinusoidalMotion::kinematics(double t_s, AllBodyKinematics& out) const {
   out.fill(BodyKinematics{});
   const double omega = 2.0 * M_PI * spec_.frequency_hz;
-  const double s = std::sin(omega * t_s + spec_.phase_rad);
+  const double s = std::sin(omega * t_s + spec_.phase_rad) - std::sin(spec_.phase_rad);
   const double c = std::cos(omega * t_s + spec_.phase_rad);
   // p_W = pivot + R (p_B - pivot) + d(t): rotation about the axis through the pivot.
   const Eigen::Matrix3d R_WB(Eigen::AngleAxisd(spec_.amplitude_rad * s, spec_.axis_W));

@@ -84,6 +84,47 @@ void compute_net_forces(const SkinModel& model, const AllBodyKinematics& bodies,
   add_anchor_forces(model, bodies, x, v, f);
 }
 
+void compute_node_forces(const SkinModel& model, const NodeIncidence& inc,
+                         const AllBodyKinematics& bodies, const int* nodes, std::size_t count,
+                         const double* x, const double* v, double* f) {
+  const double c = model.node_damping;
+  const Vec3& g = model.gravity;
+  for (std::size_t q = 0; q < count; ++q) {
+    const int i = nodes[q];
+    const double* xi = x + 3 * i;
+    const double* vi = v + 3 * i;
+    const double m = model.mass_kg[i];
+    double fx = m * g.x() - c * vi[0], fy = m * g.y() - c * vi[1], fz = m * g.z() - c * vi[2];
+    for (int e = inc.spring_start[i]; e < inc.spring_start[i + 1]; ++e) {
+      const Spring& s = model.springs[inc.spring_index[e]];
+      const int j = inc.spring_other[e];
+      const double* xj = x + 3 * j;
+      const double* vj = v + 3 * j;
+      double sx, sy, sz;  // the law is symmetric: seen from i, l = x_i - x_j
+      spring_force(xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2], vi[0] - vj[0], vi[1] - vj[1],
+                   vi[2] - vj[2], s.rest_m, s.ks, s.kd, sx, sy, sz);
+      fx += sx;
+      fy += sy;
+      fz += sz;
+    }
+    for (int e = inc.anchor_start[i]; e < inc.anchor_start[i + 1]; ++e) {
+      const Anchor& an = model.anchors[inc.anchor_index[e]];
+      const BodyKinematics& body = bodies[static_cast<int>(an.body)];
+      const Vec3 p_WQ = body.point_position(an.p_BQ);
+      const Vec3 v_WQ = body.point_velocity(an.p_BQ);
+      double sx, sy, sz;
+      spring_force(xi[0] - p_WQ.x(), xi[1] - p_WQ.y(), xi[2] - p_WQ.z(), vi[0] - v_WQ.x(),
+                   vi[1] - v_WQ.y(), vi[2] - v_WQ.z(), an.rest_m, an.ks, an.kd, sx, sy, sz);
+      fx += sx;
+      fy += sy;
+      fz += sz;
+    }
+    f[3 * i] = fx;
+    f[3 * i + 1] = fy;
+    f[3 * i + 2] = fz;
+  }
+}
+
 namespace {
 double spring_energy(const Vec3& l, double rest, double ks) {
   const double stretch = l.norm() - rest;

@@ -76,7 +76,13 @@ int method_stages(Method method) {
 }
 
 Integrator::Integrator(const SkinModel& model, const IntegratorConfig& config)
-    : model_(model), config_(config), ws_(model.node_count()), h_proposed_(config.dt_s) {}
+    : model_(model),
+      config_(config),
+      ws_(model.node_count()),
+      incidence_(model),
+      active_(model, incidence_),
+      awake_flags_(model.node_count(), 1),
+      h_proposed_(config.dt_s) {}
 
 void Integrator::reset(const SkinState& initial) {
   const int n = initial.node_count();
@@ -88,6 +94,7 @@ void Integrator::reset(const SkinState& initial) {
   divergence_radius_m_ = config_.divergence_radius_m > 0.0 ? config_.divergence_radius_m
                                                            : std::max(1.0, 10.0 * radius);
   stats_ = StepStats{};
+  active_.wake_all();
   h_proposed_ = config_.dt_s;
   err_previous_ = 1e-4;
   a0_valid_ = false;
@@ -96,15 +103,51 @@ void Integrator::reset(const SkinState& initial) {
 void Integrator::evaluate(const BodyMotion& bodies, double t, const Eigen::VectorXd& x,
                           const Eigen::VectorXd& v, Eigen::VectorXd& a) {
   bodies.kinematics(t, ws_.bodies);
-  compute_net_forces(model_, ws_.bodies, x.data(), v.data(), ws_.force.data());
-  const int n = model_.node_count();
-  for (int i = 0; i < n; ++i) {
+  ++stats_.force_evals;
+  if (active_.all_awake()) {
+    compute_net_forces(model_, ws_.bodies, x.data(), v.data(), ws_.force.data());
+    const int n = model_.node_count();
+    for (int i = 0; i < n; ++i) {
+      const double w = model_.inv_mass[i];
+      a[3 * i] = ws_.force[3 * i] * w;
+      a[3 * i + 1] = ws_.force[3 * i + 1] * w;
+      a[3 * i + 2] = ws_.force[3 * i + 2] * w;
+    }
+    return;
+  }
+  // Part of the lattice sleeps: forces on the awake nodes, which are integrated, and on
+  // the watched boundary, which may wake; nothing else is touched.
+  const std::vector<int>& awake = active_.awake();
+  const std::vector<int>& watched = active_.boundary();
+  compute_node_forces(model_, incidence_, ws_.bodies, awake.data(), awake.size(), x.data(),
+                      v.data(), ws_.force.data());
+  compute_node_forces(model_, incidence_, ws_.bodies, watched.data(), watched.size(), x.data(),
+                      v.data(), ws_.force.data());
+  for (int i : awake) {
     const double w = model_.inv_mass[i];
     a[3 * i] = ws_.force[3 * i] * w;
     a[3 * i + 1] = ws_.force[3 * i + 1] * w;
     a[3 * i + 2] = ws_.force[3 * i + 2] * w;
   }
-  ++stats_.force_evals;
+}
+
+// y = x + sum_j c[j] k[j], on the awake nodes only when part of the lattice sleeps
+// (a sleeping node's entries are the same in every buffer: position fixed, rates 0).
+// y may alias x.
+void Integrator::combine(Eigen::VectorXd& y, const Eigen::VectorXd& x,
+                         const Eigen::VectorXd* const* k, const double* c, int terms) const {
+  if (active_.all_awake()) {
+    if (&y != &x) y = x;
+    for (int j = 0; j < terms; ++j) y.noalias() += c[j] * *k[j];
+    return;
+  }
+  for (int i : active_.awake()) {
+    for (int d = 3 * i; d < 3 * i + 3; ++d) {
+      double sum = x[d];
+      for (int j = 0; j < terms; ++j) sum += c[j] * (*k[j])[d];
+      y[d] = sum;
+    }
+  }
 }
 
 // One explicit RK step of y' = (v, a(t, x, v)) from (x0, v0) with a0 = a(t, x0, v0)
@@ -116,25 +159,30 @@ void Integrator::rk_step(const BodyMotion& bodies, double t, double h, const Eig
   const Tableau& tab = tableau(config_.method);
   const Eigen::VectorXd* kx[Workspace::kMaxStages] = {&v0, &ws_.kx[1], &ws_.kx[2], &ws_.kx[3]};
   const Eigen::VectorXd* kv[Workspace::kMaxStages] = {&a0, &ws_.kv[1], &ws_.kv[2], &ws_.kv[3]};
+  const Eigen::VectorXd* tx[Workspace::kMaxStages];
+  const Eigen::VectorXd* tv[Workspace::kMaxStages];
+  double c[Workspace::kMaxStages];
   for (int s = 1; s < tab.stages; ++s) {
-    ws_.x_stage = x0;
-    ws_.kx[s] = v0;
+    int terms = 0;
     for (int j = 0; j < s; ++j) {
-      const double ha = h * tab.a[s][j];
-      if (ha == 0.0) continue;
-      ws_.x_stage.noalias() += ha * *kx[j];
-      ws_.kx[s].noalias() += ha * *kv[j];
+      if (tab.a[s][j] == 0.0) continue;
+      tx[terms] = kx[j];
+      tv[terms] = kv[j];
+      c[terms++] = h * tab.a[s][j];
     }
+    combine(ws_.x_stage, x0, tx, c, terms);
+    combine(ws_.kx[s], v0, tv, c, terms);
     evaluate(bodies, t + tab.c[s] * h, ws_.x_stage, ws_.kx[s], ws_.kv[s]);
   }
-  if (&x1 != &x0) x1 = x0;
+  int terms = 0;
   for (int s = 0; s < tab.stages; ++s) {
-    if (tab.b[s] != 0.0) x1.noalias() += (h * tab.b[s]) * *kx[s];
+    if (tab.b[s] == 0.0) continue;
+    tx[terms] = kx[s];
+    tv[terms] = kv[s];
+    c[terms++] = h * tab.b[s];
   }
-  if (&v1 != &v0) v1 = v0;
-  for (int s = 0; s < tab.stages; ++s) {
-    if (tab.b[s] != 0.0) v1.noalias() += (h * tab.b[s]) * *kv[s];
-  }
+  combine(x1, x0, tx, c, terms);  // before v1: kx[0] is v0, which v1 may alias
+  combine(v1, v0, tv, c, terms);
 }
 
 // RMS over position components of err_i / (atol + rtol max(|x0_i|, |x1_i|)), with the
@@ -144,13 +192,20 @@ void Integrator::rk_step(const BodyMotion& bodies, double t, double h, const Eig
 double Integrator::error_norm(const Eigen::VectorXd& x0, const Eigen::VectorXd& x_coarse,
                               const Eigen::VectorXd& x_fine) const {
   const double richardson = 1.0 / (std::ldexp(1.0, method_order(config_.method)) - 1.0);
-  double sum = 0.0;
-  const Eigen::Index size = x0.size();
-  for (Eigen::Index i = 0; i < size; ++i) {
+  auto term = [&](Eigen::Index d) {
     const double scale =
-        config_.atol_m + config_.rtol * std::max(std::abs(x0[i]), std::abs(x_fine[i]));
-    const double e = (x_fine[i] - x_coarse[i]) * richardson / scale;
-    sum += e * e;
+        config_.atol_m + config_.rtol * std::max(std::abs(x0[d]), std::abs(x_fine[d]));
+    const double e = (x_fine[d] - x_coarse[d]) * richardson / scale;
+    return e * e;
+  };
+  double sum = 0.0;
+  Eigen::Index size = 0;
+  if (active_.all_awake()) {
+    size = x0.size();
+    for (Eigen::Index d = 0; d < size; ++d) sum += term(d);
+  } else {  // RMS over the integrated (awake) nodes
+    size = 3 * static_cast<Eigen::Index>(active_.awake().size());
+    for (int i : active_.awake()) sum += term(3 * i) + term(3 * i + 1) + term(3 * i + 2);
   }
   return size > 0 ? std::sqrt(sum / static_cast<double>(size)) : 0.0;
 }
@@ -173,8 +228,7 @@ double Integrator::propose_step(double h, double err, bool after_reject) {
 }
 
 AdvanceResult Integrator::check_state(const SkinState& state) const {
-  const int n = state.node_count();
-  for (int i = 0; i < n; ++i) {
+  for (int i : active_.awake()) {
     const Eigen::Vector3d xi = state.x(i);
     const Eigen::Vector3d vi = state.v(i);
     if (!xi.allFinite() || !vi.allFinite()) {
@@ -204,6 +258,9 @@ double Integrator::next_step_toward(double t, double t_end, double h) const {
 
 void Integrator::record_accepted(double h) {
   ++stats_.steps_accepted;
+  stats_.node_steps += static_cast<long long>(active_.awake().size());
+  stats_.node_steps_full += model_.node_count();
+  if (!active_.all_awake()) wake_watched_nodes();
   stats_.dt_min_s = std::min(stats_.dt_min_s, h);
   stats_.dt_max_s = std::max(stats_.dt_max_s, h);
 }
@@ -260,8 +317,74 @@ AdvanceResult Integrator::step_adaptive(SkinState& state, const BodyMotion& bodi
   }
 }
 
+// Sleeping bookkeeping (ActivityConfig). A sleeping node's entries are made equal in
+// every buffer (position fixed, velocity and rates zero), so that the awake-only vector
+// operations leave them consistent whichever buffers are swapped.
+void Integrator::put_to_sleep(SkinState& state, int i) {
+  const Eigen::Vector3d x = state.x(i);
+  for (Eigen::VectorXd* b : {&ws_.x_stage, &ws_.x_coarse, &ws_.x_half, &ws_.x_fine}) {
+    b->segment<3>(3 * i) = x;
+  }
+  state.v(i).setZero();
+  for (Eigen::VectorXd* b :
+       {&ws_.v_stage, &ws_.v_coarse, &ws_.v_half, &ws_.v_fine, &ws_.a0, &ws_.a_half, &ws_.kx[1],
+        &ws_.kx[2], &ws_.kx[3], &ws_.kv[1], &ws_.kv[2], &ws_.kv[3]}) {
+    b->segment<3>(3 * i).setZero();
+  }
+}
+
+// At a frame boundary: evaluate the whole lattice once, keep awake what moves, is
+// pushed, or hangs on an anchor that will move before t_end; let the rest sleep.
+void Integrator::update_sleep(SkinState& state, const BodyMotion& bodies, double t_end_s) {
+  const ActivityConfig& ac = config_.activity;
+  active_.wake_all();
+  evaluate(bodies, state.t_s, state.x_W, state.v_W, ws_.a0);
+  const AllBodyKinematics at_start = ws_.bodies;
+  const int n = model_.node_count();
+  std::fill(awake_flags_.begin(), awake_flags_.end(), std::uint8_t{0});
+  for (double t : {0.5 * (state.t_s + t_end_s), t_end_s}) {
+    AllBodyKinematics later;
+    bodies.kinematics(t, later);
+    for (const Anchor& an : model_.anchors) {
+      const int b = static_cast<int>(an.body);
+      if (later[b].X_WB.matrix() == at_start[b].X_WB.matrix()) continue;  // body at rest
+      const double moved =
+          (later[b].point_position(an.p_BQ) - at_start[b].point_position(an.p_BQ)).norm();
+      if (moved > ac.anchor_motion_m) awake_flags_[an.node] = 1;
+    }
+  }
+  const double v2 = ac.sleep_speed_mps * ac.sleep_speed_mps;
+  const double f2 = ac.sleep_force_N * ac.sleep_force_N;
+  for (int i = 0; i < n; ++i) {
+    if (state.v(i).squaredNorm() > v2 || ws_.force.segment<3>(3 * i).squaredNorm() > f2) {
+      awake_flags_[i] = 1;
+    }
+    if (!awake_flags_[i]) put_to_sleep(state, i);
+  }
+  active_.assign(awake_flags_);
+  a0_valid_ = true;  // a0 was just evaluated at this state for every node
+}
+
+// After a step: a watched node whose net force has grown past the threshold wakes.
+void Integrator::wake_watched_nodes() {
+  const std::vector<int>& watched = active_.boundary();
+  const double f2 = config_.activity.sleep_force_N * config_.activity.sleep_force_N;
+  bool woke = false;
+  // Downwards: wake() moves the last entry into the freed slot (already visited) and
+  // appends new watched nodes past the end (not evaluated yet, so not checked now).
+  for (int q = static_cast<int>(watched.size()) - 1; q >= 0; --q) {
+    const int i = watched[q];
+    if (ws_.force.segment<3>(3 * i).squaredNorm() > f2) {
+      active_.wake(i);
+      woke = true;
+    }
+  }
+  if (woke) a0_valid_ = false;
+}
+
 AdvanceResult Integrator::advance_to(SkinState& state, const BodyMotion& bodies, double t_end_s) {
   a0_valid_ = false;  // the caller may have moved the state or the bodies
+  if (config_.activity.enabled && state.t_s < t_end_s) update_sleep(state, bodies, t_end_s);
   if (config_.adaptive) {
     while (state.t_s < t_end_s) {
       const AdvanceResult r = step_adaptive(state, bodies, t_end_s);
@@ -295,6 +418,7 @@ RelaxResult Integrator::relax(SkinState& state, const BodyMotion& bodies,
   const int n = model_.node_count();
   RelaxResult res;
   a0_valid_ = false;
+  active_.wake_all();  // rest mode integrates every node
   for (;;) {
     if (!a0_valid_) {
       evaluate(frozen, state.t_s, state.x_W, state.v_W, ws_.a0);

@@ -43,10 +43,12 @@ TEST(Workspace, SteppingAllocatesNothing) {
   spec.amplitude_rad = 0.2;
   const SinusoidalMotion motion(spec);
   for (Method method : {Method::kEuler, Method::kMidpoint, Method::kRk4}) {
-    for (bool adaptive : {false, true}) {
+    for (int mode = 0; mode < 3; ++mode) {  // fixed, adaptive, fixed with sleeping skin
+      const bool adaptive = mode == 1;
       IntegratorConfig c;
       c.method = method;
       c.adaptive = adaptive;
+      c.activity.enabled = mode == 2;
       c.dt_s = 1e-4;
       c.rtol = 1e-5;
       Integrator integ(m, c);
@@ -62,7 +64,7 @@ TEST(Workspace, SteppingAllocatesNothing) {
       ASSERT_TRUE(r.ok());
       ASSERT_TRUE(rr.advance.ok()) << rr.advance.reason;  // a divergence report may allocate
       EXPECT_GT(rr.steps, 0);
-      EXPECT_EQ(after - before, 0) << method_name(method) << (adaptive ? " adaptive" : " fixed");
+      EXPECT_EQ(after - before, 0) << method_name(method) << " mode " << mode;
       EXPECT_GT(integ.stats().steps_accepted, 10);
     }
   }

@@ -42,6 +42,11 @@ using AllBodyKinematics = std::array<BodyKinematics, kBodyCount>;
 /// Where the bodies are. The skin integrators query it at arbitrary stage times
 /// inside [t_prepared_from, t_prepared_to]; a simulated rig (Bullet) steps ahead in
 /// prepare() and interpolates, a prescribed motion answers analytically.
+///
+/// Convention: every body frame B coincides with the world frame at t = 0
+/// (X_WB(0) = identity), so a point given in world coordinates at t = 0 (an anchor's
+/// `point`) is also its body-frame coordinate. A rig whose solver uses another body
+/// frame (Bullet's centre of mass) reports X_WB(t) = X_WS(t) X_WS(0)^-1.
 class BodyMotion {
  public:
   virtual ~BodyMotion() = default;
@@ -57,11 +62,11 @@ class StaticBodies final : public BodyMotion {
   void kinematics(double t_s, AllBodyKinematics& out) const override;
 };
 
-/// A prescribed (kinematic) sinusoidal motion of one body, the others static: a
-/// rotation by angle(t) = amplitude_rad * sin(2 pi f t + phase) about the axis
-/// through pivot_W, plus a translation translation_W * sin(2 pi f t + phase).
-/// At t = 0 with phase 0 the body is at the identity. Used by tests and lattice
-/// scenes before the jaw rig exists; its velocities are exact derivatives.
+/// A prescribed (kinematic) sinusoidal motion of one body, the others static: with
+/// s(t) = sin(2 pi f t + phase) - sin(phase), a rotation by amplitude_rad * s(t) about
+/// the axis through pivot_W plus a translation translation_W * s(t). s(0) = 0 keeps the
+/// body at the identity at t = 0 (the BodyMotion convention). Used by tests and
+/// lattice scenes; its velocities are exact derivatives.
 struct SinusoidalMotionSpec {
   BodyId body = BodyId::kMandible;
   Vec3 pivot_W = Vec3::Zero();        ///< point on the rotation axis, m

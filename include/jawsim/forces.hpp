@@ -4,6 +4,7 @@
 /// allocation into caller-owned buffers.
 
 #include "jawsim/body.hpp"
+#include "jawsim/node_incidence.hpp"
 #include "jawsim/skin_model.hpp"
 
 namespace jawsim {
@@ -20,6 +21,13 @@ void add_anchor_forces(const SkinModel& model, const AllBodyKinematics& bodies, 
 /// Net force on every node in N: springs + anchors - c v + m g. Overwrites f.
 void compute_net_forces(const SkinModel& model, const AllBodyKinematics& bodies, const double* x,
                         const double* v, double* f);
+
+/// Net force on the listed nodes only, gathered node by node (each spring seen from the
+/// node it acts on, so a spring between two listed nodes is computed twice), writing
+/// f only at those nodes: how a partly sleeping lattice is evaluated.
+void compute_node_forces(const SkinModel& model, const NodeIncidence& incidence,
+                         const AllBodyKinematics& bodies, const int* nodes, std::size_t count,
+                         const double* x, const double* v, double* f);
 
 /// Total potential energy of the springs and anchors plus gravity, J (tests: damping
 /// never adds energy; conservation for undamped lattices).

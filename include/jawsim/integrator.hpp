@@ -11,7 +11,9 @@
 /// and classical RK4 has no embedded partner on its own stages. The price is cost
 /// per accepted step: 2 (Euler), 5 (midpoint), 11 (RK4) force evaluations.
 
+#include "jawsim/active_set.hpp"
 #include "jawsim/body.hpp"
+#include "jawsim/node_incidence.hpp"
 #include "jawsim/skin_model.hpp"
 #include "jawsim/skin_state.hpp"
 #include "jawsim/workspace.hpp"
@@ -31,6 +33,21 @@ int method_order(Method method);
 /// Force evaluations per fixed step (1, 2, 4).
 int method_stages(Method method);
 
+/// Sleeping of skin at rest ("spend no work on skin that is at rest"). At each frame
+/// boundary a node sleeps when it is slower than sleep_speed_mps, its net force is below
+/// sleep_force_N and none of its anchor points moves more than anchor_motion_m over the
+/// coming frame; sleeping nodes are not integrated. A sleeping node next to an awake
+/// one is watched: its net force is evaluated every step and it wakes when that force
+/// exceeds sleep_force_N. The error this allows per sleeping node is bounded by its
+/// residual force over its stiffness, |dx| <~ sleep_force_N / k_node, plus the
+/// distance it would coast, <~ sleep_speed_mps / omega_node.
+struct ActivityConfig {
+  bool enabled = false;
+  double sleep_speed_mps = 1e-5;  ///< m/s, > 0
+  double sleep_force_N = 1e-5;    ///< N, > 0
+  double anchor_motion_m = 1e-7;  ///< m, > 0
+};
+
 struct IntegratorConfig {
   Method method = Method::kRk4;
   bool adaptive = false;
@@ -47,6 +64,7 @@ struct IntegratorConfig {
   /// diverged, m. <= 0 selects the default max(1 m, 10 x the initial lattice radius).
   double divergence_radius_m = 0.0;
   long long max_steps = 100000000;  ///< accepted + rejected steps in one run, > 0
+  ActivityConfig activity;
 };
 
 /// Counters over a run (summary.json).
@@ -56,6 +74,8 @@ struct StepStats {
   long long force_evals = 0;
   double dt_min_s = std::numeric_limits<double>::infinity();  ///< over accepted steps
   double dt_max_s = 0.0;                                      ///< over accepted steps
+  long long node_steps = 0;       ///< awake nodes summed over accepted steps
+  long long node_steps_full = 0;  ///< nodes x accepted steps (what no sleeping would cost)
 };
 
 enum class RunStatus { kOk, kDiverged };
@@ -101,6 +121,7 @@ class Integrator {
   RelaxResult relax(SkinState& state, const BodyMotion& bodies, const RelaxConfig& config);
 
   const StepStats& stats() const { return stats_; }
+  const ActiveSet& active_set() const { return active_; }
   const IntegratorConfig& config() const { return config_; }
 
  private:
@@ -118,10 +139,18 @@ class Integrator {
   AdvanceResult step_adaptive(SkinState& state, const BodyMotion& bodies, double t_end_s);
   double next_step_toward(double t, double t_end, double h) const;
   void record_accepted(double h);
+  void combine(Eigen::VectorXd& y, const Eigen::VectorXd& x, const Eigen::VectorXd* const* k,
+               const double* c, int terms) const;
+  void update_sleep(SkinState& state, const BodyMotion& bodies, double t_end_s);
+  void put_to_sleep(SkinState& state, int i);
+  void wake_watched_nodes();
 
   const SkinModel& model_;
   IntegratorConfig config_;
   Workspace ws_;
+  NodeIncidence incidence_;
+  ActiveSet active_;
+  std::vector<std::uint8_t> awake_flags_;
   StepStats stats_;
   double h_proposed_ = 0.0;
   double err_previous_ = 1e-4;

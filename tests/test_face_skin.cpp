@@ -1,0 +1,137 @@
+// The two-layer face built from a surface mesh, on a flat test face with a mouth slit
+// (make_slit_sheet): topology counts, masses, blend weights, rest and sag, and what
+// happens when the lower inner piece rotates away.
+
+#include "jawsim/face_skin.hpp"
+#include "jawsim/forces.hpp"
+#include "jawsim/simulation.hpp"
+
+#include <gtest/gtest.h>
+
+#include <map>
+
+namespace jawsim {
+namespace {
+
+// 21 x 21 vertices over 10 x 10 cm in front of the hinge, mouth slit 4 cm wide.
+SurfaceMesh test_face() {
+  return make_slit_sheet(21, 21, 0.10, 0.10, -0.04, 0.09, 0.02);
+}
+
+int count_interior_edges(const SurfaceMesh& m) {
+  std::map<std::pair<int, int>, int> uses;
+  for (const auto& t : m.triangles)
+    for (int k = 0; k < 3; ++k)
+      ++uses[{std::min(t[k], t[(k + 1) % 3]), std::max(t[k], t[(k + 1) % 3])}];
+  int interior = 0;
+  for (const auto& [e, n] : uses) interior += n == 2 ? 1 : 0;
+  return interior;
+}
+
+TEST(FaceSkin, TopologyAndMasses) {
+  const SurfaceMesh mesh = test_face();
+  FaceSkinParams p;
+  const FaceSkin skin = build_face_skin(mesh, p);
+  EXPECT_EQ(skin.model.node_count(), mesh.vertex_count());
+  EXPECT_EQ(mesh.vertex_count(), 21 * 21 + 7);  // the slit's 7 inner vertices twice
+  EXPECT_EQ(skin.edge_springs, static_cast<int>(mesh_edges(mesh).size()));
+  EXPECT_EQ(skin.flap_springs, count_interior_edges(mesh));
+  EXPECT_EQ(skin.model.spring_count(), skin.edge_springs + skin.flap_springs);
+  double total = 0.0;
+  for (double m : skin.model.mass_kg) total += m;
+  EXPECT_NEAR(total, p.density_kg_m3 * p.thickness_m * 0.10 * 0.10, 1e-12);
+  // Every outer node is tied to its own inner point at depth t along the inward normal.
+  for (int i = 0; i < skin.model.node_count(); ++i) {
+    EXPECT_NEAR((skin.initial.x(i) - skin.inner_W[i]).norm(), p.thickness_m, 1e-12);
+    EXPECT_LT(skin.inner_W[i].z(), skin.initial.x(i).z());
+  }
+}
+
+TEST(FaceSkin, BlendWeightsFollowTheSurfaceDistanceToTheParting) {
+  const SurfaceMesh mesh = test_face();
+  FaceSkinParams p;
+  p.blend_width_m = 0.015;
+  const FaceSkin skin = build_face_skin(mesh, p);
+  for (int i = 0; i < mesh.vertex_count(); ++i) {
+    const double w = skin.mandible_weight[i];
+    const double d = skin.parting_distance_m[i];
+    ASSERT_TRUE(std::isfinite(d));
+    if (d >= p.blend_width_m) {
+      EXPECT_EQ(w, mesh.region[i] == FaceRegion::kLower ? 1.0 : 0.0);
+    } else {
+      EXPECT_GT(w, 0.0);
+      EXPECT_LT(w, 1.0);
+    }
+    EXPECT_EQ(w >= 0.5, mesh.region[i] == FaceRegion::kLower) << i;
+  }
+  // The lips at the slit's centre are far from the parting line along the surface
+  // (the slit is cut): they follow their own body although they touch.
+  int centre_lips = 0;
+  for (int i = 0; i < mesh.vertex_count(); ++i) {
+    const Vec3& x = mesh.vertices_W[i];
+    if (std::abs(x.x()) < 1e-9 && std::abs(x.y() + 0.04) < 1e-9) {
+      // Nearest crossing edge: upper lip copy at |x| = 15 mm to the corner at 20 mm.
+      EXPECT_GE(skin.parting_distance_m[i], 0.0175 - 1e-9);
+      EXPECT_EQ(skin.mandible_weight[i], mesh.region[i] == FaceRegion::kLower ? 1.0 : 0.0);
+      ++centre_lips;
+    }
+  }
+  EXPECT_EQ(centre_lips, 2);
+  // C1 smoothstep: 0.5 on the line, flat at the band's ends.
+  EXPECT_DOUBLE_EQ(mandible_blend(0.0, 0.01), 0.5);
+  EXPECT_LT((mandible_blend(0.01, 0.01) - mandible_blend(0.01 - 1e-7, 0.01)) / 1e-7, 1e-2);
+}
+
+TEST(FaceSkin, AtRestTheForcesVanish) {
+  const FaceSkin skin = build_face_skin(test_face(), FaceSkinParams{});
+  AllBodyKinematics bodies;
+  StaticBodies().kinematics(0.0, bodies);
+  Eigen::VectorXd f(skin.initial.x_W.size());
+  compute_net_forces(skin.model, bodies, skin.initial.x_W.data(), skin.initial.v_W.data(),
+                     f.data());
+  EXPECT_LT(f.cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST(FaceSkin, LipSealJoinsFacingLipVerticesOnly) {
+  FaceSkinParams p;
+  p.lip_seal_ks = 20.0;
+  const SurfaceMesh mesh = test_face();
+  const FaceSkin skin = build_face_skin(mesh, p);
+  EXPECT_EQ(skin.seal_springs, 7);
+  for (const auto& [u, l] : skin.lip_pairs) {
+    EXPECT_EQ(mesh.region[u], FaceRegion::kUpper);
+    EXPECT_EQ(mesh.region[l], FaceRegion::kLower);
+    EXPECT_LT((mesh.vertices_W[u] - mesh.vertices_W[l]).norm(), 1e-12);
+  }
+}
+
+TEST(FaceSkin, WeldingDuplicateSeamVerticesGivesTheSameLattice) {
+  const SurfaceMesh mesh = test_face();
+  // Write the column x = 0 twice, faces left of it using one copy, right the other.
+  SurfaceMesh seamed = mesh;
+  std::vector<int> copy_of(mesh.vertex_count(), -1);
+  for (int i = 0; i < mesh.vertex_count(); ++i) {
+    if (std::abs(mesh.vertices_W[i].x()) < 1e-12) {
+      copy_of[i] = seamed.vertex_count();
+      seamed.vertices_W.push_back(mesh.vertices_W[i]);
+      seamed.region.push_back(mesh.region[i]);
+    }
+  }
+  for (auto& t : seamed.triangles) {
+    const double cx =
+        (mesh.vertices_W[t[0]].x() + mesh.vertices_W[t[1]].x() + mesh.vertices_W[t[2]].x()) / 3;
+    if (cx <= 0) continue;
+    for (int& v : t) {
+      if (copy_of[v] >= 0) v = copy_of[v];
+    }
+  }
+  ASSERT_GT(seamed.vertex_count(), mesh.vertex_count());
+  weld_vertices(seamed, 1e-9);
+  EXPECT_EQ(seamed.vertex_count(), mesh.vertex_count());
+  const FaceSkin a = build_face_skin(mesh, FaceSkinParams{});
+  const FaceSkin b = build_face_skin(seamed, FaceSkinParams{});
+  EXPECT_TRUE(a.model == b.model);  // same order too: welding keeps the first copy
+}
+
+}  // namespace
+}  // namespace jawsim
