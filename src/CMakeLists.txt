@@ -9,6 +9,13 @@ add_library(jawsim_core
   lattice_builders.cpp
   node_incidence.cpp
   output_dir.cpp
+  rig/jaw_joint.cpp
+  rig/jaw_motion.cpp
+  rig/jaw_rig.cpp
+  rig/jaw_rig_spec.cpp
+  rig/jaw_scene.cpp
+  rig/mass_properties.cpp
+  rig/triangle_mesh.cpp
   runner.cpp
   scene.cpp
   simulation.cpp
@@ -18,10 +25,14 @@ add_library(jawsim_core
 )
 target_include_directories(jawsim_core PUBLIC ${PROJECT_SOURCE_DIR}/include
                                        PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(jawsim_core PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
+# Bullet (double) and assimp stay private: only src/rig/ includes them.
+target_link_libraries(jawsim_core PUBLIC Eigen3::Eigen
+                                  PRIVATE nlohmann_json::nlohmann_json PkgConfig::BULLET
+                                          assimp::assimp)
 target_compile_definitions(jawsim_core PRIVATE JAWSIM_ASSET_DIR="${JAWSIM_ASSET_DIR}")
 jawsim_target_defaults(jawsim_core)
 
 add_executable(jawsim app/main.cpp)
 target_link_libraries(jawsim PRIVATE jawsim_core CLI11::CLI11)
 jawsim_target_defaults(jawsim)
+

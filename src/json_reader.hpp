@@ -23,6 +23,9 @@ class JsonReader {
 
   [[noreturn]] void fail(const std::string& problem) const;
   const std::string& path() const { return path_; }
+  const std::string& file() const { return *file_; }
+  /// The key path of a member (present or not), for messages about absent keys.
+  std::string child_path(const char* key) const;
   const nlohmann::json& json() const { return *value_; }
 
   bool has(const char* key) const;
@@ -51,7 +54,6 @@ class JsonReader {
   Vec3 vec3(const char* key, const Vec3& fallback) const;
 
  private:
-  std::string child_path(const char* key) const;
   const nlohmann::json* value_;
   std::string path_;
   const std::string* file_;

@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -47,6 +48,11 @@ class FileSink final : public FrameSink {
  public:
   FileSink(const Scene& scene, const fs::path& dir) {
     if (scene.output.trace) trace_ = std::make_unique<CsvFile>(dir / "trace.csv", "t,node,x,y,z\n");
+    if (scene.jaw) {
+      jaw_ = std::make_unique<CsvFile>(
+          dir / "jaw.csv",
+          "t,rot_x_rad,rot_y_rad,rot_z_rad,trans_x_m,trans_y_m,trans_z_m,teeth_gap_m\n");
+    }
     if (scene.rest.enabled) {
       rest_ = std::make_unique<CsvFile>(dir / "rest.csv",
                                         "frame,t,steps,converged,max_speed_mps,max_force_N\n");
@@ -60,6 +66,12 @@ class FileSink final : public FrameSink {
       std::fprintf(trace_->get(), "%.17g,%d,%.17g,%.17g,%.17g\n", s.t_s, i, x.x(), x.y(), x.z());
     }
   }
+  void on_jaw(int /*frame*/, const JawFrame& f) override {
+    const JointCoordinates& q = f.q;
+    std::fprintf(jaw_->get(), "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", f.t_s,
+                 q.rot_x_rad, q.rot_y_rad, q.rot_z_rad, q.trans_x_m, q.trans_y_m, q.trans_z_m,
+                 f.teeth_gap_m);
+  }
   void on_rest(int frame, const RelaxResult& r) override {
     std::fprintf(rest_->get(), "%d,%.17g,%lld,%d,%.17g,%.17g\n", frame,
                  static_cast<double>(frame) / fps_, r.steps, r.converged ? 1 : 0, r.max_speed_mps,
@@ -68,10 +80,11 @@ class FileSink final : public FrameSink {
   void close() {
     if (trace_) trace_->close();
     if (rest_) rest_->close();
+    if (jaw_) jaw_->close();
   }
 
  private:
-  std::unique_ptr<CsvFile> trace_, rest_;
+  std::unique_ptr<CsvFile> trace_, rest_, jaw_;
   int fps_ = 1;
 };
 
@@ -106,6 +119,13 @@ nlohmann::json summary_json(const Scene& scene, const SimulationResult& r) {
     j["reason"] = r.outcome.reason;
     j["diverged_at_s"] = r.outcome.t_s;
     j["diverged_node"] = r.outcome.node >= 0 ? nlohmann::json(r.outcome.node) : nlohmann::json();
+  }
+  if (r.jaw) {
+    j["jaw"] = {{"bullet_steps", r.jaw->bullet_steps},
+                {"bullet_dt_s", r.jaw->bullet_dt_s},
+                {"max_opening_deg", r.jaw->max_opening_rad * 180.0 / M_PI},
+                {"min_teeth_gap_m", r.jaw->min_teeth_gap_m},
+                {"mass_kg", scene.jaw->mass_kg}};
   }
   if (scene.rest.enabled) {
     j["rest_mode"] = {{"steps", r.rest_steps},

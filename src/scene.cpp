@@ -2,6 +2,7 @@
 
 #include "jawsim/lattice_builders.hpp"
 #include "json_reader.hpp"
+#include "rig/jaw_scene.hpp"
 
 #include <cmath>
 #include <cstdlib>
@@ -242,13 +243,14 @@ void anchor_points_to_body_frames(const BodyMotion& motion, SkinModel& model) {
 void check_bodies_available(const JsonReader& root, const Scene& scene, const SkinModel& model) {
   for (std::size_t k = 0; k < model.anchors.size(); ++k) {
     if (model.anchors[k].body != BodyId::kMandible) continue;
+    if (scene.jaw) continue;  // the jaw rig moves the mandible
     if (scene.kinematic_motion && scene.kinematic_motion->body == BodyId::kMandible) continue;
     const std::string where = root.has("skin") && root.at("skin").has("lattice")
                                   ? "skin.lattice.anchors[" + std::to_string(k) + "].body"
                                   : "skin.grid.lower_body";
     throw InputError(scene.file, where,
-                     "body 'mandible' has no motion: the scene needs a 'kinematic_motion' of "
-                     "the mandible");
+                     "body 'mandible' has no motion: the scene needs a 'jaw' or a "
+                     "'kinematic_motion' of the mandible");
   }
 }
 
@@ -286,7 +288,7 @@ Scene parse_scene(const std::string& json_text, const std::string& file_label) {
   scene.file = file_label;
   const JsonReader root(doc, "", scene.file);
   root.expect_object({"name", "duration_s", "fps", "gravity", "integrator", "rest", "skin",
-                      "kinematic_motion", "output"});
+                      "kinematic_motion", "jaw", "output"});
   scene.name = root.string("name", "");
   scene.duration_s = root.number("duration_s", scene.duration_s, Range::kPositive);
   scene.fps = root.integer("fps", scene.fps, 1, 100000);
@@ -299,10 +301,23 @@ Scene parse_scene(const std::string& json_text, const std::string& file_label) {
     scene.output.trace = o->boolean("trace", false);
     scene.output.render = o->boolean("render", false);
   }
+  const Vec3 gravity = root.vec3("gravity", Vec3::Zero());
+  if (auto j = root.find("jaw")) {
+    if (scene.kinematic_motion) {
+      root.at("kinematic_motion")
+          .fail("cannot be combined with 'jaw' (the jaw rig moves the mandible)");
+    }
+    scene.jaw = read_jaw(*j, std::filesystem::path(file_label).parent_path(), gravity);
+  }
   SkinModel model;
-  read_skin(root.at("skin"), scene, model);
-  model.gravity = root.vec3("gravity", Vec3::Zero());
+  // A rig-only scene may omit the skin; without a jaw the skin is what runs.
+  if (root.has("skin") || !scene.jaw) read_skin(root.at("skin"), scene, model);
+  model.gravity = gravity;
   check_bodies_available(root, scene, model);
+  if (scene.rest.enabled && model.node_count() == 0) {
+    root.at("rest").fail("rest mode relaxes a skin: the scene has no 'skin'");
+  }
+  // A jaw rig reports its mandible relative to its initial pose (X_WB(0) = identity).
   if (scene.kinematic_motion) {
     anchor_points_to_body_frames(SinusoidalMotion(*scene.kinematic_motion), model);
   }

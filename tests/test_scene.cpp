@@ -127,7 +127,7 @@ TEST(SceneErrors, EachValidationNamesKeyAndProblem) {
        "mandible)"},
       {"/skin/lattice/anchors/0/body", "mandible",
        "s.json: skin.lattice.anchors[0].body: body 'mandible' has no motion: the scene needs a "
-       "'kinematic_motion' of the mandible"},
+       "'jaw' or a 'kinematic_motion' of the mandible"},
       {"/skin/lattice/anchors/0/node", 2,
        "s.json: skin.lattice.anchors[0].node: must be in [0, 1], got 2"},
       {"/skin/lattice/node_damping", -0.1,
@@ -136,7 +136,7 @@ TEST(SceneErrors, EachValidationNamesKeyAndProblem) {
        "s.json: skin.backend: unknown skin backend 'havok' (expected lattice or bullet)"},
       {"/colour", "red",
        "s.json: colour: unknown key (expected one of: name, duration_s, fps, gravity, integrator, "
-       "rest, skin, kinematic_motion, output)"},
+       "rest, skin, kinematic_motion, jaw, output)"},
       {"/skin/lattice/nodes/0/mas_kg", 1.0,
        "s.json: skin.lattice.nodes[0].mas_kg: unknown key (expected one of: x, v, mass_kg)"},
       {"/skin/grid", json::object(), "s.json: skin: give exactly one of 'lattice' or 'grid'"},

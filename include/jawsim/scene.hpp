@@ -6,6 +6,7 @@
 
 #include "jawsim/body.hpp"
 #include "jawsim/integrator.hpp"
+#include "jawsim/jaw_rig_spec.hpp"
 #include "jawsim/skin_model.hpp"
 #include "jawsim/skin_state.hpp"
 
@@ -39,10 +40,15 @@ struct Scene {
   IntegratorConfig integrator;
   RestMode rest;
   SkinBackend skin_backend = SkinBackend::kLattice;
-  std::shared_ptr<const SkinModel> skin;  ///< the outer layer lattice
-  SkinState initial;                      ///< state at t = 0
+  /// The outer layer lattice; never null, empty (no nodes) when the scene has no skin.
+  std::shared_ptr<const SkinModel> skin;
+  SkinState initial;  ///< state at t = 0
   std::optional<SinusoidalMotionSpec> kinematic_motion;
+  std::optional<JawRigSpec> jaw;  ///< the jaw rig in Bullet, when the scene has a "jaw"
   OutputConfig output;
+
+  /// False for a rig-only scene (no "skin"): nothing to integrate but the bodies.
+  bool has_skin() const { return skin && skin->node_count() > 0; }
 
   /// Output frame count: frames at t = k / fps for k = 0 .. floor(duration * fps).
   int frame_count() const;

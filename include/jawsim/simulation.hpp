@@ -4,17 +4,25 @@
 /// files from it, tests and the study keep positions in memory.
 
 #include "jawsim/integrator.hpp"
+#include "jawsim/jaw_rig.hpp"
 #include "jawsim/scene.hpp"
 
 #include <memory>
+#include <optional>
 
 namespace jawsim {
 
 /// Receives the state at each output frame t_k = k / fps (and rest-mode reports).
+/// A rig-only scene hands an empty skin state (no nodes) to on_frame.
 class FrameSink {
  public:
   virtual ~FrameSink() = default;
   virtual void on_frame(int frame, const SkinState& state) = 0;
+  /// Scenes with a jaw: the rig at frame t_k (called after on_frame).
+  virtual void on_jaw(int frame, const JawFrame& jaw) {
+    (void)frame;
+    (void)jaw;
+  }
   virtual void on_rest(int frame, const RelaxResult& result) {
     (void)frame;
     (void)result;
@@ -29,9 +37,11 @@ struct SimulationResult {
   StepStats stats;
   long long rest_steps = 0;    ///< rest mode: steps over all frames
   int rest_not_converged = 0;  ///< rest mode: frames that hit max_steps_per_frame
+  std::optional<JawStats> jaw;  ///< scenes with a jaw
 };
 
-/// The body motion a scene asks for (static bodies when it names none).
+/// The body motion a scene asks for: its jaw rig (a JawRig stepping at the scene's
+/// frame rate), its kinematic motion, or static bodies when it names none.
 std::unique_ptr<BodyMotion> make_body_motion(const Scene& scene);
 
 /// Integrates the scene's skin from t = 0 to duration_s, calling sink at every frame

@@ -1,0 +1,439 @@
+// The jaw rig in Bullet (double precision). The only translation unit that sees
+// Bullet's dynamics; see jaw_rig.hpp for what it promises.
+
+#include "jawsim/jaw_rig.hpp"
+
+#include "so3_hermite.hpp"
+
+#include <BulletCollision/NarrowPhaseCollision/btGjkEpaPenetrationDepthSolver.h>
+#include <BulletCollision/NarrowPhaseCollision/btGjkPairDetector.h>
+#include <BulletCollision/NarrowPhaseCollision/btPointCollector.h>
+#include <BulletCollision/NarrowPhaseCollision/btVoronoiSimplexSolver.h>
+#include <LinearMath/btConvexHullComputer.h>
+#include <btBulletDynamicsCommon.h>
+
+#include <Eigen/Eigenvalues>
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace jawsim {
+
+namespace {
+
+static_assert(sizeof(btScalar) == sizeof(double), "jawsim needs Bullet's double-precision build");
+
+/// Bullet's length unit in metres: the rig's world is built in millimetres. Bullet's
+/// GJK and EPA carry tolerances tuned for objects about a metre across; on teeth in
+/// metres they misjudged distances by up to 27 um and missed a 0.37 mm canine overlap
+/// altogether (reporting +0.07 mm), so contacts went missing. Scaled to millimetres
+/// the same queries are exact to 1 um. Everything crossing this adapter converts:
+/// lengths x kL, masses as is, inertia x kL^2, forces x kL, torques x kL^2, linear
+/// velocities x kL, angles and angular velocities as is.
+constexpr double kL = 1000.0;
+
+btVector3 to_bt(const Vec3& v) {
+  return btVector3(v.x(), v.y(), v.z());
+}
+Vec3 from_bt(const btVector3& v) {
+  return Vec3(v.x(), v.y(), v.z());
+}
+
+/// A pose in metres as a Bullet transform (translation in Bullet's mm).
+btTransform to_bt(const Iso3& X) {
+  const Eigen::Matrix3d& R = X.linear();
+  const btMatrix3x3 basis(R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1),
+                          R(2, 2));
+  return btTransform(basis, to_bt(X.translation() * kL));
+}
+
+Eigen::Matrix3d from_bt(const btMatrix3x3& B) {
+  Eigen::Matrix3d R;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) R(i, j) = B[i][j];
+  }
+  return R;
+}
+
+/// A Bullet transform as a pose in metres.
+Iso3 pose_from_bt(const btTransform& X) {
+  Iso3 out = Iso3::Identity();
+  out.linear() = from_bt(X.getBasis());
+  out.translation() = from_bt(X.getOrigin()) / kL;
+  return out;
+}
+
+/// The principal frame C of a body: origin at the centre of mass, axes along the
+/// principal axes of inertia (right-handed). Bullet's rigid bodies live in C.
+struct PrincipalFrame {
+  Iso3 X_MC = Iso3::Identity();  // body frame M from principal frame C
+  Vec3 moments = Vec3::Zero();   // principal moments, kg m^2
+};
+
+PrincipalFrame principal_frame(const MassProperties& mp) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(mp.I_Bcm);
+  PrincipalFrame f;
+  Eigen::Matrix3d R = es.eigenvectors();
+  if (R.determinant() < 0.0) R.col(2) = -R.col(2);
+  f.X_MC.linear() = R;
+  f.X_MC.translation() = mp.p_BCcm;
+  f.moments = es.eigenvalues();
+  return f;
+}
+
+/// One arch: a convex hull per tooth (Bullet units) in a compound, in a body's frame B.
+struct Arch {
+  std::vector<std::unique_ptr<btConvexHullShape>> hulls;
+  std::unique_ptr<btCompoundShape> compound = std::make_unique<btCompoundShape>();
+};
+
+/// Hull of one tooth, shrunk by the margin so hull + margin is the tooth's surface,
+/// added to the arch at its vertex centroid (axes of B).
+void add_tooth_hull(const TriangleMesh& tooth, const Iso3& X_BS, double margin_m, Arch& arch) {
+  // Vertices in B, in Bullet's unit, relative to their centroid (hull points near
+  // their own origin keep GJK's digits).
+  std::vector<Vec3> p_B(tooth.vertices.size());
+  Vec3 centroid = Vec3::Zero();
+  for (std::size_t i = 0; i < p_B.size(); ++i) {
+    p_B[i] = X_BS * tooth.vertices[i] * kL;
+    centroid += p_B[i];
+  }
+  centroid /= static_cast<double>(p_B.size());
+  for (Vec3& p : p_B) p -= centroid;
+  btConvexHullComputer hull;
+  // shrinkClamp 0.25: never shrink by more than a quarter of the hull's inner radius.
+  const double shrunk = hull.compute(p_B[0].data(), static_cast<int>(sizeof(Vec3)),
+                                     static_cast<int>(p_B.size()), margin_m * kL, 0.25);
+  if (shrunk < 0.0 || hull.vertices.size() < 4) {
+    throw std::runtime_error("tooth '" + tooth.name + "' has no convex hull with volume");
+  }
+  auto shape = std::make_unique<btConvexHullShape>();
+  for (int i = 0; i < hull.vertices.size(); ++i) shape->addPoint(hull.vertices[i], false);
+  // A thin tooth may shrink less than asked: its margin is what it shrank by. The
+  // margin first: the cached AABB includes it (with Bullet's default 4 cm margin
+  // every tooth pair of the two arches would pass the AABB test, every step).
+  shape->setMargin(shrunk > 0.0 ? shrunk : margin_m * kL);
+  shape->recalcLocalAabb();
+  arch.compound->addChildShape(btTransform(btMatrix3x3::getIdentity(), to_bt(centroid)),
+                               shape.get());
+  arch.hulls.push_back(std::move(shape));
+}
+
+Arch build_arch(const std::vector<TriangleMesh>& teeth, const Iso3& X_BS, double margin_m) {
+  Arch arch;
+  for (const TriangleMesh& tooth : teeth) add_tooth_hull(tooth, X_BS, margin_m, arch);
+  return arch;
+}
+
+/// Distance between two axis-aligned boxes (0 when they overlap): a lower bound of
+/// the distance between anything inside them.
+double aabb_distance(const btVector3& min_a, const btVector3& max_a, const btVector3& min_b,
+                     const btVector3& max_b) {
+  double d2 = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    const double gap = std::max({0.0, min_b[i] - max_a[i], min_a[i] - max_b[i]});
+    d2 += gap * gap;
+  }
+  return std::sqrt(d2);
+}
+
+/// Signed distance between two convex shapes (GJK; EPA depth, negative, on overlap).
+double convex_distance(const btConvexShape& a, const btTransform& X_WA, const btConvexShape& b,
+                       const btTransform& X_WB) {
+  btVoronoiSimplexSolver simplex;
+  btGjkEpaPenetrationDepthSolver epa;
+  btGjkPairDetector gjk(&a, &b, &simplex, &epa);
+  btDiscreteCollisionDetectorInterface::ClosestPointInput input;
+  input.m_transformA = X_WA;
+  input.m_transformB = X_WB;
+  input.m_maximumDistanceSquared = BT_LARGE_FLOAT;
+  btPointCollector result;
+  gjk.getClosestPoints(input, result, nullptr);
+  return result.m_hasResult ? result.m_distance : std::numeric_limits<double>::infinity();
+}
+
+/// Our coordinate of an axis as Bullet's constraint counts it: rotations change sign
+/// (R_AB = R_z(-c) R_y(-b) R_x(-a) for Bullet's angles a, b, c; see jaw_joint.hpp),
+/// translations are in Bullet's mm.
+double to_bullet_coordinate(int axis, double value) {
+  return is_rotation_axis(axis) ? -value : value * kL;
+}
+
+/// What is recorded after every Bullet step.
+struct StepRecord {
+  double t_s = 0.0;
+  rig::RigidSample body;  // the mandible's principal frame C in W
+  JointCoordinates q;     // Bullet's joint coordinates after calculateTransforms()
+};
+
+}  // namespace
+
+struct JawRig::Impl {
+  JawRigSpec spec;
+  JawTrajectory trajectory;
+  MassProperties mass;
+  PrincipalFrame principal;
+  // The frame B that kinematics() reports, fixed in the mandible: M at its initial
+  // pose, so X_WB(0) = identity (the BodyMotion convention): X_CB = X_CM X_M0W.
+  Iso3 X_CB = Iso3::Identity();
+  double h = 1e-3;
+  long long n = 0;  // steps taken; Bullet's time is n h
+
+  // Bullet's world; declared before the bodies so it is destroyed after them.
+  btDefaultCollisionConfiguration collision_config;
+  btCollisionDispatcher dispatcher{&collision_config};
+  btDbvtBroadphase broadphase;
+  btSequentialImpulseConstraintSolver solver;
+  btDiscreteDynamicsWorld world{&dispatcher, &broadphase, &solver, &collision_config};
+  Arch upper, lower;
+  std::unique_ptr<btRigidBody> skull, mandible;
+  std::unique_ptr<btGeneric6DofSpring2Constraint> joint;
+
+  std::vector<StepRecord> ring;  // sized once; step k lives at k % size
+  Vec3 torque_W = Vec3::Zero(), force_W = Vec3::Zero();
+
+  Impl(const JawRigSpec& s, double frame_period_s);
+  ~Impl();
+  void build_bodies();
+  void build_joint();
+  void step_once();
+  void record();
+  const StepRecord& at(long long k) const {
+    return ring[static_cast<std::size_t>(k % ring.size())];
+  }
+  long long oldest() const { return std::max(0LL, n - static_cast<long long>(ring.size()) + 1); }
+  double time_tolerance() const { return 1e-6 * h; }
+};
+
+JawRig::Impl::Impl(const JawRigSpec& s, double frame_period_s) : spec(s), trajectory(s.motion) {
+  if (!spec.geometry) throw std::invalid_argument("JawRig: the spec has no geometry");
+  if (!(frame_period_s > 0.0)) throw std::invalid_argument("JawRig: frame period must be > 0");
+  // The largest step <= dt_s dividing the frame period: frames land on steps.
+  const long long per_frame =
+      std::max(1LL, static_cast<long long>(std::ceil(frame_period_s / spec.bullet.dt_s - 1e-9)));
+  h = frame_period_s / static_cast<double>(per_frame);
+  ring.resize(static_cast<std::size_t>(2 * per_frame + 4));
+
+  world.setGravity(to_bt(spec.gravity_W * kL));
+  world.getSolverInfo().m_numIterations = spec.bullet.solver_iterations;
+  build_bodies();
+  build_joint();
+  record();
+}
+
+JawRig::Impl::~Impl() {
+  world.removeConstraint(joint.get());
+  world.removeRigidBody(mandible.get());
+  world.removeRigidBody(skull.get());
+}
+
+void JawRig::Impl::build_bodies() {
+  const JawGeometry& g = *spec.geometry;
+  std::vector<const TriangleMesh*> solids;
+  for (const auto& m : g.mandible) solids.push_back(&m);
+  for (const auto& m : g.lower_teeth) solids.push_back(&m);
+  mass = solid_mass_properties(solids, spec.mass_kg);
+  if (!(mass.volume_m3 > 0.0)) throw std::runtime_error("JawRig: the mandible encloses no volume");
+  principal = principal_frame(mass);
+  X_CB = principal.X_MC.inverse() * spec.initial_mandible_pose().inverse();
+
+  // Skull: static, at the identity (world == skull frame); upper teeth in S.
+  upper = build_arch(g.upper_teeth, Iso3::Identity(), spec.bullet.margin_m);
+  btRigidBody::btRigidBodyConstructionInfo skull_info(0.0, nullptr, upper.compound.get());
+  skull = std::make_unique<btRigidBody>(skull_info);
+  // Mandible: dynamic, Bullet body frame = principal frame C; lower teeth in C.
+  const Iso3 X_CM = principal.X_MC.inverse();
+  lower = build_arch(g.lower_teeth, X_CM, spec.bullet.margin_m);
+  btRigidBody::btRigidBodyConstructionInfo jaw_info(spec.mass_kg, nullptr, lower.compound.get(),
+                                                    to_bt(principal.moments * kL * kL));
+  mandible = std::make_unique<btRigidBody>(jaw_info);
+  mandible->setCenterOfMassTransform(to_bt(spec.initial_mandible_pose() * principal.X_MC));
+  mandible->setActivationState(DISABLE_DEACTIVATION);
+  for (btRigidBody* body : {skull.get(), mandible.get()}) {
+    body->setFriction(std::sqrt(spec.bullet.friction));  // Bullet multiplies the two
+    body->setRestitution(0.0);
+    world.addRigidBody(body);
+  }
+}
+
+void JawRig::Impl::build_joint() {
+  const btTransform X_SJ = to_bt(Iso3(Eigen::Translation3d(spec.joint.origin_S)));
+  // Jm in C: X_CJ = X_CM X_MJ, and X_MJ = X_SJ because M coincides with S at rest.
+  const btTransform X_CJ = to_bt(principal.X_MC.inverse()) * X_SJ;
+  joint = std::make_unique<btGeneric6DofSpring2Constraint>(*skull, *mandible, X_SJ, X_CJ, RO_XYZ);
+  // Bullet's angles are minus ours (jaw_joint.hpp): [lower, upper] becomes
+  // [-upper, -lower], which keeps locked axes locked and free ones free.
+  const auto& l = spec.joint.limits;
+  joint->setLinearLowerLimit(kL * btVector3(l[0].lower, l[1].lower, l[2].lower));
+  joint->setLinearUpperLimit(kL * btVector3(l[0].upper, l[1].upper, l[2].upper));
+  joint->setAngularLowerLimit(btVector3(-l[3].upper, -l[4].upper, -l[5].upper));
+  joint->setAngularUpperLimit(btVector3(-l[3].lower, -l[4].lower, -l[5].lower));
+  const JointCoordinates q0 = trajectory.target(0.0);
+  for (int a = 0; a < kJawAxisCount; ++a) {
+    const bool rot = is_rotation_axis(a);
+    joint->setParam(BT_CONSTRAINT_STOP_ERP, spec.joint.stop_erp, a);
+    // CFM is velocity per impulse: 1/kg on a linear row (unit-free in length), and
+    // 1/(kg m^2) on an angular row, which Bullet's mm turn into 1/(kg mm^2).
+    joint->setParam(BT_CONSTRAINT_STOP_CFM, spec.joint.stop_cfm / (rot ? kL * kL : 1.0), a);
+    if (l[a].locked()) continue;  // nothing to drive
+    joint->enableMotor(a, true);
+    joint->setServo(a, true);
+    joint->setParam(BT_CONSTRAINT_ERP, spec.servo.erp, a);  // the servo's gain, see JawServoSpec
+    joint->setMaxMotorForce(a,
+                            rot ? spec.servo.max_torque_Nm * kL * kL : spec.servo.max_force_N * kL);
+    joint->setTargetVelocity(
+        a, rot ? spec.servo.rotation_speed_rad_s : spec.servo.translation_speed_m_s * kL);
+    joint->setServoTarget(a, to_bullet_coordinate(a, q0.get(a)));
+  }
+  // false: the joint must not switch off the teeth's collisions.
+  world.addConstraint(joint.get(), false);
+}
+
+void JawRig::Impl::step_once() {
+  // The servos aim at the targets for the end of this step.
+  const JointCoordinates q = trajectory.target(static_cast<double>(n + 1) * h);
+  for (int a = 0; a < kJawAxisCount; ++a) {
+    if (!spec.joint.limits[a].locked()) joint->setServoTarget(a, to_bullet_coordinate(a, q.get(a)));
+  }
+  if (!torque_W.isZero() || !force_W.isZero()) {
+    // The force acts at the joint origin fixed in the mandible; Bullet's forces are
+    // cleared after every step, so they are applied again before each.
+    const btTransform& X_WC = mandible->getCenterOfMassTransform();
+    const Vec3 p_CJ = principal.X_MC.inverse() * spec.joint.origin_S;
+    mandible->applyTorque(to_bt(torque_W * kL * kL));
+    mandible->applyForce(to_bt(force_W * kL), X_WC.getBasis() * to_bt(p_CJ * kL));
+  }
+  world.stepSimulation(h, 0, h);
+  ++n;
+  record();
+}
+
+void JawRig::Impl::record() {
+  StepRecord& r = ring[static_cast<std::size_t>(n % ring.size())];
+  r.t_s = static_cast<double>(n) * h;
+  const btTransform& X_WC = mandible->getCenterOfMassTransform();
+  r.body.p_W = from_bt(X_WC.getOrigin()) / kL;
+  r.body.R_W = from_bt(X_WC.getBasis());
+  r.body.v_W = from_bt(mandible->getLinearVelocity()) / kL;
+  r.body.w_W = from_bt(mandible->getAngularVelocity());
+  joint->calculateTransforms();         // getAngle() would otherwise be a step old
+  r.q.rot_x_rad = -joint->getAngle(0);  // Bullet's angles are minus ours
+  r.q.rot_y_rad = -joint->getAngle(1);
+  r.q.rot_z_rad = -joint->getAngle(2);
+  r.q.trans_x_m = joint->getRelativePivotPosition(0) / kL;
+  r.q.trans_y_m = joint->getRelativePivotPosition(1) / kL;
+  r.q.trans_z_m = joint->getRelativePivotPosition(2) / kL;
+}
+
+JawRig::JawRig(const JawRigSpec& spec, double frame_period_s)
+    : impl_(std::make_unique<Impl>(spec, frame_period_s)) {}
+
+JawRig::~JawRig() = default;
+
+void JawRig::prepare(double t_s) {
+  while (time_s() < t_s - impl_->time_tolerance()) impl_->step_once();
+}
+
+void JawRig::kinematics(double t_s, AllBodyKinematics& out) const {
+  const Impl& m = *impl_;
+  const double tol = m.time_tolerance();
+  if (t_s < oldest_time_s() - tol || t_s > time_s() + tol) {
+    throw std::out_of_range("JawRig::kinematics: t outside the recorded steps");
+  }
+  rig::RigidSample c;  // the principal frame C at t_s
+  if (m.n == 0) {
+    c = m.at(0).body;
+  } else {
+    const long long k =
+        std::clamp(static_cast<long long>(std::floor(t_s / m.h)), m.oldest(), m.n - 1);
+    const double s = std::clamp((t_s - static_cast<double>(k) * m.h) / m.h, 0.0, 1.0);
+    c = rig::hermite_interpolate(m.at(k).body, m.at(k + 1).body, s, m.h);
+  }
+  out.fill(BodyKinematics{});
+  // X_WB = X_WC X_CB; the origin of B moves as a point fixed in C.
+  BodyKinematics& jaw = out[static_cast<int>(BodyId::kMandible)];
+  jaw.X_WB.linear() = c.R_W * m.X_CB.linear();
+  const Vec3 r_W = c.R_W * m.X_CB.translation();
+  jaw.X_WB.translation() = c.p_W + r_W;
+  jaw.w_WB = c.w_W;
+  jaw.v_WBo = c.v_W + c.w_W.cross(r_W);
+}
+
+double JawRig::time_s() const {
+  return static_cast<double>(impl_->n) * impl_->h;
+}
+double JawRig::step_s() const {
+  return impl_->h;
+}
+long long JawRig::steps() const {
+  return impl_->n;
+}
+double JawRig::oldest_time_s() const {
+  return static_cast<double>(impl_->oldest()) * impl_->h;
+}
+
+JointCoordinates JawRig::joint_coordinates() const {
+  return impl_->at(impl_->n).q;
+}
+
+double JawRig::teeth_gap_m() const {
+  const Impl& m = *impl_;
+  const btCompoundShape& up = *m.upper.compound;
+  const btCompoundShape& lo = *m.lower.compound;
+  const btTransform& X_WS = m.skull->getCenterOfMassTransform();
+  const btTransform& X_WC = m.mandible->getCenterOfMassTransform();
+  double best = std::numeric_limits<double>::infinity();  // Bullet units (mm)
+  for (int i = 0; i < up.getNumChildShapes(); ++i) {
+    const btTransform X_WU = X_WS * up.getChildTransform(i);
+    const auto& a = static_cast<const btConvexShape&>(*up.getChildShape(i));
+    btVector3 min_a, max_a;
+    a.getAabb(X_WU, min_a, max_a);
+    for (int j = 0; j < lo.getNumChildShapes(); ++j) {
+      const btTransform X_WL = X_WC * lo.getChildTransform(j);
+      const auto& b = static_cast<const btConvexShape&>(*lo.getChildShape(j));
+      btVector3 min_b, max_b;
+      b.getAabb(X_WL, min_b, max_b);
+      // Boxes hold the margins too: apart by d > 0, the hulls are at least d apart
+      // and cannot beat a best below d. Overlapping boxes bound nothing.
+      const double bound = aabb_distance(min_a, max_a, min_b, max_b);
+      if (bound > 0.0 && bound >= best) continue;
+      best = std::min(best, convex_distance(a, X_WU, b, X_WL));
+    }
+  }
+  return best / kL;
+}
+
+JointCoordinates JawRig::target(double t_s) const {
+  return impl_->trajectory.target(t_s);
+}
+
+Iso3 JawRig::mandible_pose() const {
+  return pose_from_bt(impl_->mandible->getCenterOfMassTransform()) *
+         impl_->principal.X_MC.inverse();
+}
+
+JawFrame JawRig::frame() const {
+  return JawFrame{time_s(), joint_coordinates(), teeth_gap_m()};
+}
+
+bool JawRig::healthy() const {
+  const rig::RigidSample& b = impl_->at(impl_->n).body;
+  return b.p_W.allFinite() && b.R_W.allFinite() && b.v_W.allFinite() && b.w_W.allFinite();
+}
+
+void JawRig::set_disturbance(const Vec3& torque_W, const Vec3& force_W) {
+  impl_->torque_W = torque_W;
+  impl_->force_W = force_W;
+}
+
+const MassProperties& JawRig::mandible_mass() const {
+  return impl_->mass;
+}
+const JawRigSpec& JawRig::spec() const {
+  return impl_->spec;
+}
+
+}  // namespace jawsim

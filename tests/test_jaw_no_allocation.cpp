@@ -1,0 +1,52 @@
+// JawRig::kinematics allocates nothing: the skin integrators call it at every stage.
+// Global operator new is counted around the calls (a binary of its own).
+
+#include "jaw_test_support.hpp"
+
+#include "jawsim/jaw_rig.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+void* operator new(std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+
+namespace jawsim {
+namespace {
+
+using namespace jawsim::testing;
+
+TEST(JawRig, KinematicsAllocatesNothing) {
+  JawRigSpec spec = box_rig(1e-3);
+  spec.motion = keyframe_motion({key(0.0, kOpening, 0.0), key(0.2, kOpening, 10.0 * kDeg)});
+  JawRig rig(spec, 1.0 / 30.0);
+  rig.prepare(0.1);
+  AllBodyKinematics k;
+  double sum = 0.0;
+  const long before = g_allocations.load();
+  for (double t = rig.time_s() - 1.0 / 30.0; t <= rig.time_s(); t += 1e-5) {
+    rig.kinematics(t, k);
+    sum += k[static_cast<int>(BodyId::kMandible)].v_WBo.norm();
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_GT(sum, 0.0);  // the mandible was moving
+}
+
+}  // namespace
+}  // namespace jawsim
