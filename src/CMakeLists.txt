@@ -36,3 +36,20 @@ add_executable(jawsim app/main.cpp)
 target_link_libraries(jawsim PRIVATE jawsim_core CLI11::CLI11)
 jawsim_target_defaults(jawsim)
 
+# Offscreen rendering (include/jawsim/render/, src/render/): OSMesa, libpng, ffmpeg for
+# the video. A leaf library that needs only headers of jawsim_core, so jawsim_core (the
+# runner) can link it. GL and OSMesa headers stay inside src/render/.
+add_library(jawsim_render
+  render/camera.cpp
+  render/draw_mesh.cpp
+  render/face_renderer.cpp
+  render/gl_scene.cpp
+  render/image.cpp
+  render/osmesa_renderer.cpp
+  render/png_io.cpp
+  render/video.cpp
+)
+target_include_directories(jawsim_render PUBLIC ${PROJECT_SOURCE_DIR}/include)
+# libOSMesa alone: it exports the GL functions; adding -lGL breaks glGetString.
+target_link_libraries(jawsim_render PUBLIC Eigen3::Eigen PRIVATE PkgConfig::OSMESA PNG::PNG)
+jawsim_target_defaults(jawsim_render)

@@ -27,3 +27,11 @@ jawsim_add_test(test_jaw_rig test_jaw_rig.cpp)
 jawsim_add_test(test_jaw_scene test_jaw_scene.cpp)
 # Replaces global operator new to count allocations: a binary of its own.
 jawsim_add_test(test_jaw_no_allocation test_jaw_no_allocation.cpp)
+# Offscreen rendering (OSMesa): silhouettes, depth, orientation, blending; PNG, camera,
+# ffmpeg call; the face renderer on the bundled assets.
+jawsim_add_test(test_render test_render.cpp)
+target_link_libraries(test_render PRIVATE jawsim_render)
+jawsim_add_test(test_render_io test_render_io.cpp)
+target_link_libraries(test_render_io PRIVATE jawsim_render)
+jawsim_add_test(test_render_face test_render_face.cpp)
+target_link_libraries(test_render_face PRIVATE jawsim_render)

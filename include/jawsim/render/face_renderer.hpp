@@ -1,0 +1,142 @@
+#pragma once
+/// \file face_renderer.hpp
+/// Renders the jaw scene's face: skull, mandible, both arches of teeth and the skin, in
+/// their own colours (lips coloured on the skin near the mouth slit), from a default
+/// front or three-quarter view framed on the skin. Built once per run (GL context and
+/// buffers made once); then one call per frame.
+///
+/// How the runner uses it (a sketch; names from include/jawsim):
+/// \code
+///   FaceBones bones;
+///   bones.skull = load_mesh_objects(assets / "meshes/skull.obj", scene_file, "jaw.skull");
+///   bones.mandible = load_mesh_objects(assets / "meshes/mandible.obj", ...);
+///   bones.upper_teeth = load_mesh_objects(assets / "meshes/upper_teeth.obj", ...);
+///   bones.lower_teeth = load_mesh_objects(assets / "meshes/lower_teeth.obj", ...);
+///   FaceRenderOptions opt;               // 480 x 360, front view, opaque skin
+///   FaceRenderer face(std::move(bones), skin_geometry(face_skin), opt);
+///   int rendered = 0;                    // consecutive numbers: ffmpeg stops at a gap
+///   // at every k-th output frame, after the state and the rig are at time t:
+///   //   rig.kinematics(t, kin);
+///   face.write_frame(state.x_W, kin[int(BodyId::kMandible)].X_WB,
+///                    out / "frames" / frame_name(rendered++));
+///   // initial_final.png: keep the first frame's Image, render the key frame, then
+///   write_png(side_by_side(first, key), out / "initial_final.png");
+///   // --video, after the last frame:
+///   std::string why;
+///   if (!encode_video(out / "frames", fps / k, out / "animation.mp4", &why)) warn(why);
+/// \endcode
+/// Cost at the default 480 x 360 (default face, 3095 nodes and 5940 triangles, plus
+/// about 14 000 bone and tooth triangles, 4x MSAA, llvmpipe on 2 shared cores; test
+/// FaceRender.TimePerFrame prints it): about 20 ms per frame with llvmpipe's default
+/// threads, 33 ms with LP_NUM_THREADS=1, up to 45 ms while the cores are busy with other
+/// work. Most of it is llvmpipe's single-threaded vertex and triangle setup; without
+/// MSAA a frame takes about 10 ms. CPU work on our side (normals, buffers) is < 1 ms.
+
+#include "jawsim/body.hpp"
+#include "jawsim/face_skin.hpp"
+#include "jawsim/render/camera.hpp"
+#include "jawsim/render/draw_mesh.hpp"
+#include "jawsim/render/image.hpp"
+#include "jawsim/render/offscreen_renderer.hpp"
+#include "jawsim/triangle_mesh.hpp"
+
+#include <Eigen/Core>
+
+#include <array>
+#include <filesystem>
+#include <memory>
+#include <vector>
+
+namespace jawsim::render {
+
+/// Bone and tooth meshes in their rest pose (jaw closed), head frame, as
+/// load_mesh_objects returns them. Any list may be empty.
+struct FaceBones {
+  std::vector<TriangleMesh> skull;        ///< fixed (skull pose is the identity)
+  std::vector<TriangleMesh> upper_teeth;  ///< fixed in the skull
+  std::vector<TriangleMesh> mandible;     ///< moves with X_WM
+  std::vector<TriangleMesh> lower_teeth;  ///< moves with X_WM
+};
+
+/// The outer skin layer at rest and, optionally, the inner layer.
+struct FaceSkinGeometry {
+  Eigen::VectorXd rest_x_W;                   ///< 3 per node at t = 0 (framing, lips)
+  std::vector<std::array<int, 3>> triangles;  ///< outer layer faces
+  std::vector<Vec3> inner_W;                  ///< optional: inner points at t = 0
+  std::vector<double> mandible_weight;        ///< with inner_W: 0 skull ... 1 mandible
+};
+
+/// The geometry of a built two-layer skin (FaceSkin::initial, triangles, inner layer).
+FaceSkinGeometry skin_geometry(const FaceSkin& skin);
+
+struct FaceColours {
+  Eigen::Vector3f skin = Eigen::Vector3f(0.90f, 0.72f, 0.61f);
+  Eigen::Vector3f lips = Eigen::Vector3f(0.74f, 0.38f, 0.40f);
+  Eigen::Vector3f teeth = Eigen::Vector3f(0.96f, 0.95f, 0.88f);
+  Eigen::Vector3f bone = Eigen::Vector3f(0.74f, 0.71f, 0.64f);
+  Eigen::Vector3f inner = Eigen::Vector3f(0.62f, 0.24f, 0.26f);  ///< inner layer (muscle)
+};
+
+struct FaceRenderOptions {
+  int width = 480;  ///< px
+  int height = 360;
+  FaceView view = FaceView::kFront;
+  MeshStyle skin_style = MeshStyle::kOpaque;
+  float skin_alpha = 0.35f;  ///< opacity of translucent skin
+  bool show_skull = true;
+  bool show_mandible = true;
+  bool show_teeth = true;
+  /// The inner layer (needs FaceSkinGeometry::inner_W), as a wireframe, only when the
+  /// skin is not opaque (an opaque skin hides it anyway).
+  bool show_inner_layer = false;
+  bool colour_lips = true;  ///< lip colour on the skin near the mouth slit (lip_weights)
+  FaceColours colours;
+  RenderSettings settings;
+};
+
+class FaceRenderer {
+ public:
+  /// Takes the meshes, computes lip colours and the camera (framed on the skin at rest),
+  /// and creates the back end (`backend`, or make_offscreen_renderer(options.settings)).
+  /// Throws std::invalid_argument on inconsistent sizes, std::runtime_error from GL.
+  FaceRenderer(FaceBones bones, FaceSkinGeometry skin, const FaceRenderOptions& options = {},
+               std::unique_ptr<OffscreenRenderer> backend = nullptr);
+  ~FaceRenderer();
+  FaceRenderer(const FaceRenderer&) = delete;
+  FaceRenderer& operator=(const FaceRenderer&) = delete;
+
+  /// One frame. x_W: outer skin node positions now, 3 per node (SkinState::x_W).
+  /// X_WM: the mandible's pose now as the map from its rest-pose (file) coordinates to
+  /// the world, i.e. BodyKinematics::X_WB of BodyId::kMandible (identity at t = 0, the
+  /// BodyMotion convention); mandible and lower teeth are drawn at X_WM p, the skull and
+  /// upper teeth at p. Normals are recomputed from x_W every call.
+  Image render(const Eigen::VectorXd& x_W, const Iso3& X_WM);
+  /// render() then write_png(); throws PngError naming `png` on failure.
+  void write_frame(const Eigen::VectorXd& x_W, const Iso3& X_WM, const std::filesystem::path& png);
+
+  void set_view(FaceView view);  ///< reframes (default camera of that view)
+  void set_camera(const Camera& camera);
+  const Camera& camera() const;
+  void set_skin_style(MeshStyle style);
+  const FaceRenderOptions& options() const;
+  const RendererInfo& info() const;
+  /// Per skin node: 0 skin ... 1 lip (see lip_weights); all 0 without colour_lips.
+  const std::vector<float>& lip_weight() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Lip weight per skin node (0 skin ... 1 lip) from the rest positions. The mouth is the
+/// shortest boundary loop of the sheet when it has at least two (the face sheet has the
+/// outer rim and the mouth slit); none, all zeros. With the loop's centre c and half
+/// width a (largest |x - c_x| on it), a node at (x, y) with s = (x - c_x) / a and
+/// d = (y - c_y) / h, h = 0.36 a above the slit and 0.42 a below (vermilion heights of
+/// about 9 and 10 mm for the 49 mm mouth), lies in the lip ellipse when s^2 + d^2 < 1;
+/// the weight is 1 - smoothstep(0.75, 1, s^2 + d^2), nodes more than a behind the loop
+/// excluded (inside the mouth of a closed sheet). A heuristic for colour only.
+std::vector<float> lip_weights(const Eigen::VectorXd& rest_x_W,
+                               const std::vector<std::array<int, 3>>& triangles);
+
+}  // namespace jawsim::render

@@ -1,0 +1,236 @@
+#include "jawsim/render/face_renderer.hpp"
+
+#include "jawsim/render/png_io.hpp"
+
+#include <algorithm>
+#include <map>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+namespace jawsim::render {
+
+FaceSkinGeometry skin_geometry(const FaceSkin& skin) {
+  FaceSkinGeometry g;
+  g.rest_x_W = skin.initial.x_W;
+  g.triangles = skin.triangles;
+  g.inner_W = skin.inner_W;
+  g.mandible_weight = skin.mandible_weight;
+  return g;
+}
+
+namespace {
+
+double smoothstep(double e0, double e1, double x) {
+  const double t = std::clamp((x - e0) / (e1 - e0), 0.0, 1.0);
+  return t * t * (3.0 - 2.0 * t);
+}
+
+Vec3 node(const Eigen::VectorXd& x, int i) {
+  return x.segment<3>(3 * i);
+}
+
+int find_root(std::vector<int>& parent, int i) {
+  while (parent[i] != i) i = parent[i] = parent[parent[i]];  // path halving
+  return i;
+}
+
+// Vertex sets of the boundary loops (edges used by one triangle), joined through the
+// boundary edges with union-find, and each loop's total edge length.
+std::vector<std::pair<double, std::vector<int>>> boundary_loops(
+    const Eigen::VectorXd& x, const std::vector<std::array<int, 3>>& triangles) {
+  std::map<std::pair<int, int>, int> uses;
+  for (const auto& t : triangles)
+    for (int e = 0; e < 3; ++e) ++uses[std::minmax(t[e], t[(e + 1) % 3])];
+  const int n = static_cast<int>(x.size() / 3);
+  std::vector<int> parent(static_cast<std::size_t>(n));
+  std::iota(parent.begin(), parent.end(), 0);
+  std::vector<char> on_boundary(static_cast<std::size_t>(n), 0);
+  std::vector<std::pair<int, int>> edges;
+  for (const auto& [e, count] : uses) {
+    if (count != 1) continue;
+    edges.push_back(e);
+    on_boundary[e.first] = on_boundary[e.second] = 1;
+    parent[find_root(parent, e.first)] = find_root(parent, e.second);
+  }
+  std::map<int, std::pair<double, std::vector<int>>> loops;
+  for (const auto& [a, b] : edges)
+    loops[find_root(parent, a)].first += (node(x, a) - node(x, b)).norm();
+  for (int i = 0; i < n; ++i)
+    if (on_boundary[i]) loops[find_root(parent, i)].second.push_back(i);
+  std::vector<std::pair<double, std::vector<int>>> out;
+  for (auto& [root, loop] : loops) out.push_back(std::move(loop));
+  return out;
+}
+
+}  // namespace
+
+std::vector<float> lip_weights(const Eigen::VectorXd& rest_x_W,
+                               const std::vector<std::array<int, 3>>& triangles) {
+  const int n = static_cast<int>(rest_x_W.size() / 3);
+  std::vector<float> w(static_cast<std::size_t>(n), 0.0f);
+  auto loops = boundary_loops(rest_x_W, triangles);
+  if (loops.size() < 2) return w;
+  const auto& mouth = std::min_element(loops.begin(), loops.end())->second;
+  Vec3 c = Vec3::Zero();
+  for (int i : mouth) c += node(rest_x_W, i);
+  c /= static_cast<double>(mouth.size());
+  double a = 0.0;
+  for (int i : mouth) a = std::max(a, std::abs(node(rest_x_W, i).x() - c.x()));
+  if (a <= 0.0) return w;
+  for (int i = 0; i < n; ++i) {
+    const Vec3 p = node(rest_x_W, i);
+    if (p.z() < c.z() - a) continue;  // far behind the mouth
+    const double s = (p.x() - c.x()) / a;
+    const double dy = p.y() - c.y();
+    const double d = dy / (dy > 0.0 ? 0.36 * a : 0.42 * a);
+    w[i] = static_cast<float>(1.0 - smoothstep(0.75, 1.0, s * s + d * d));
+  }
+  return w;
+}
+
+struct FaceRenderer::Impl {
+  FaceBones bones;
+  FaceSkinGeometry skin;
+  FaceRenderOptions opt;
+  std::unique_ptr<OffscreenRenderer> backend;
+  Camera camera;
+  Eigen::AlignedBox3d rest_box_W;
+  std::vector<float> lip;
+  std::vector<Eigen::Vector3f> skin_colours;
+  std::vector<Vec3> inner_now_W;
+  std::vector<DrawMesh> draw_list;
+
+  void check_sizes() const;
+  void colour_skin();
+  void add_bones(const std::vector<TriangleMesh>& meshes, const Eigen::Vector3f& rgb,
+                 const Iso3& X_WM);
+  void add_inner_layer(const Iso3& X_WM);
+  void add_skin(const Eigen::VectorXd& x_W);
+};
+
+void FaceRenderer::Impl::check_sizes() const {
+  const auto n = static_cast<std::size_t>(skin.rest_x_W.size() / 3);
+  if (skin.rest_x_W.size() % 3 != 0 || n == 0) {
+    throw std::invalid_argument("FaceRenderer: rest_x_W must hold 3 coordinates per node");
+  }
+  if (!skin.inner_W.empty() && (skin.inner_W.size() != n || skin.mandible_weight.size() != n)) {
+    throw std::invalid_argument(
+        "FaceRenderer: inner_W and mandible_weight need one entry "
+        "per skin node");
+  }
+  if (opt.width <= 0 || opt.height <= 0) {
+    throw std::invalid_argument("FaceRenderer: image size must be positive");
+  }
+}
+
+// Skin colour per node, blended toward the lip colour by the lip weight.
+void FaceRenderer::Impl::colour_skin() {
+  const auto n = static_cast<std::size_t>(skin.rest_x_W.size() / 3);
+  lip = opt.colour_lips ? lip_weights(skin.rest_x_W, skin.triangles) : std::vector<float>(n, 0.f);
+  skin_colours.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    skin_colours[i] = (1.0f - lip[i]) * opt.colours.skin + lip[i] * opt.colours.lips;
+  }
+}
+
+void FaceRenderer::Impl::add_bones(const std::vector<TriangleMesh>& meshes,
+                                   const Eigen::Vector3f& rgb, const Iso3& X_WM) {
+  for (const TriangleMesh& m : meshes) {
+    DrawMesh d = mesh_view(m.vertices, m.triangles);
+    d.colour << rgb, 1.0f;
+    d.X_WM = X_WM;
+    draw_list.push_back(d);
+  }
+}
+
+// Inner points follow the skull and the mandible with the skin's blend weights w:
+// p_W = (1 - w) p_W(0) + w X_WM p_W(0) (the skull does not move).
+void FaceRenderer::Impl::add_inner_layer(const Iso3& X_WM) {
+  if (!opt.show_inner_layer || skin.inner_W.empty() || opt.skin_style == MeshStyle::kOpaque) {
+    return;
+  }
+  inner_now_W.resize(skin.inner_W.size());
+  for (std::size_t i = 0; i < skin.inner_W.size(); ++i) {
+    const double w = skin.mandible_weight[i];
+    inner_now_W[i] = (1.0 - w) * skin.inner_W[i] + w * (X_WM * skin.inner_W[i]);
+  }
+  DrawMesh d = mesh_view(inner_now_W, skin.triangles);
+  d.colour << opt.colours.inner, 1.0f;
+  d.style = MeshStyle::kWireframe;
+  draw_list.push_back(d);
+}
+
+void FaceRenderer::Impl::add_skin(const Eigen::VectorXd& x_W) {
+  DrawMesh d = mesh_view(x_W, skin.triangles);
+  d.colour << opt.colours.skin, opt.skin_alpha;
+  d.vertex_colours = skin_colours.data();
+  d.style = opt.skin_style;
+  draw_list.push_back(d);
+}
+
+FaceRenderer::FaceRenderer(FaceBones bones, FaceSkinGeometry skin, const FaceRenderOptions& options,
+                           std::unique_ptr<OffscreenRenderer> backend)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& d = *impl_;
+  d.bones = std::move(bones);
+  d.skin = std::move(skin);
+  d.opt = options;
+  d.check_sizes();
+  d.colour_skin();
+  for (Eigen::Index i = 0; i < d.skin.rest_x_W.size() / 3; ++i)
+    d.rest_box_W.extend(d.skin.rest_x_W.segment<3>(3 * i));
+  set_view(options.view);
+  d.backend = backend ? std::move(backend) : make_offscreen_renderer(options.settings);
+}
+
+FaceRenderer::~FaceRenderer() = default;
+
+Image FaceRenderer::render(const Eigen::VectorXd& x_W, const Iso3& X_WM) {
+  Impl& d = *impl_;
+  if (x_W.size() != d.skin.rest_x_W.size()) {
+    throw std::invalid_argument("FaceRenderer: x_W has " + std::to_string(x_W.size()) +
+                                " coordinates, the skin " + std::to_string(d.skin.rest_x_W.size()));
+  }
+  d.draw_list.clear();
+  if (d.opt.show_skull) d.add_bones(d.bones.skull, d.opt.colours.bone, Iso3::Identity());
+  if (d.opt.show_teeth) d.add_bones(d.bones.upper_teeth, d.opt.colours.teeth, Iso3::Identity());
+  if (d.opt.show_mandible) d.add_bones(d.bones.mandible, d.opt.colours.bone, X_WM);
+  if (d.opt.show_teeth) d.add_bones(d.bones.lower_teeth, d.opt.colours.teeth, X_WM);
+  d.add_inner_layer(X_WM);
+  d.add_skin(x_W);
+  return d.backend->render(d.draw_list, d.camera, d.opt.width, d.opt.height);
+}
+
+void FaceRenderer::write_frame(const Eigen::VectorXd& x_W, const Iso3& X_WM,
+                               const std::filesystem::path& png) {
+  write_png(render(x_W, X_WM), png);
+}
+
+void FaceRenderer::set_view(FaceView view) {
+  impl_->opt.view = view;
+  const double aspect = double(impl_->opt.width) / double(impl_->opt.height);
+  impl_->camera = face_camera(impl_->rest_box_W, view, aspect);
+}
+
+void FaceRenderer::set_camera(const Camera& camera) {
+  impl_->camera = camera;
+}
+const Camera& FaceRenderer::camera() const {
+  return impl_->camera;
+}
+void FaceRenderer::set_skin_style(MeshStyle style) {
+  impl_->opt.skin_style = style;
+}
+const FaceRenderOptions& FaceRenderer::options() const {
+  return impl_->opt;
+}
+const RendererInfo& FaceRenderer::info() const {
+  return impl_->backend->info();
+}
+const std::vector<float>& FaceRenderer::lip_weight() const {
+  return impl_->lip;
+}
+
+}  // namespace jawsim::render

@@ -1,0 +1,209 @@
+// The face renderer on the bundled assets: not blank, the face fills a stated share of
+// the front view, teeth hidden with the mouth closed and visible when it opens or the
+// skin is translucent, and the time per frame at the default size. With
+// JAWSIM_RENDER_SAMPLES=DIR set, also writes sample pictures into DIR.
+
+#include "jawsim/face_mesh.hpp"
+#include "jawsim/face_skin.hpp"
+#include "jawsim/render/face_renderer.hpp"
+#include "jawsim/render/png_io.hpp"
+#include "jawsim/render/video.hpp"
+#include "jawsim/triangle_mesh.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+namespace jawsim::render {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kMeshes = fs::path(JAWSIM_SOURCE_ASSETS) / "meshes";
+
+FaceBones bones() {
+  FaceBones b;
+  b.skull = load_mesh_objects(kMeshes / "skull.obj", "test", "skull");
+  b.mandible = load_mesh_objects(kMeshes / "mandible.obj", "test", "mandible");
+  b.upper_teeth = load_mesh_objects(kMeshes / "upper_teeth.obj", "test", "upper_teeth");
+  b.lower_teeth = load_mesh_objects(kMeshes / "lower_teeth.obj", "test", "lower_teeth");
+  return b;
+}
+
+// The default face (3095 nodes) as a two-layer skin: its rest shape, triangles, inner
+// layer and mandible weights.
+const FaceSkin& face_skin() {
+  static const FaceSkin skin = [] {
+    FaceMeshSource src;
+    src.mesh_file = kMeshes / "face.obj";
+    return build_face_skin(load_face_mesh(src, "test", "face"), FaceSkinParams{});
+  }();
+  return skin;
+}
+
+// A fake open jaw: the mandible turned by angle about the hinge (X axis through the
+// origin; positive opens), and each skin node turned by its mandible weight w times it.
+struct Pose {
+  Eigen::VectorXd x_W;
+  Iso3 X_WM = Iso3::Identity();
+};
+Pose open_jaw(double angle_rad) {
+  const FaceSkin& skin = face_skin();
+  Pose pose;
+  pose.X_WM.linear() = Eigen::AngleAxisd(angle_rad, Vec3::UnitX()).toRotationMatrix();
+  pose.x_W = skin.initial.x_W;
+  for (int i = 0; i < skin.initial.node_count(); ++i) {
+    const double w = skin.mandible_weight[i];
+    pose.x_W.segment<3>(3 * i) =
+        Eigen::AngleAxisd(w * angle_rad, Vec3::UnitX()) * skin.initial.x(i);
+  }
+  return pose;
+}
+
+FaceRenderer make_renderer(const FaceRenderOptions& opt = {}) {
+  return FaceRenderer(bones(), skin_geometry(face_skin()), opt);
+}
+
+bool is_background(const Image& img, int x, int y, const Eigen::Vector3f& bg) {
+  const std::uint8_t* p = img.pixel(x, y);
+  for (int k = 0; k < 3; ++k)
+    if (std::abs(p[k] - 255.0f * bg[k]) > 2.0f) return false;
+  return true;
+}
+
+double drawn_share(const Image& img, const Eigen::Vector3f& bg) {
+  long drawn = 0;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) drawn += is_background(img, x, y, bg) ? 0 : 1;
+  return double(drawn) / (double(img.width) * img.height);
+}
+
+// Pixels whose colour differs by more than 24/255 in some channel.
+long changed_pixels(const Image& a, const Image& b) {
+  long n = 0;
+  for (std::size_t i = 0; i < a.rgb.size(); i += 3) {
+    int d = 0;
+    for (int k = 0; k < 3; ++k) d = std::max(d, std::abs(int(a.rgb[i + k]) - int(b.rgb[i + k])));
+    n += d > 24 ? 1 : 0;
+  }
+  return n;
+}
+
+// Front view, skin only: the face fills 25-60 % of the 480 x 360 frame (measured 31 %
+// on llvmpipe); with the bones the head fills more, and the picture is not flat.
+TEST(FaceRender, FrontViewIsNotBlankAndTheFaceFillsAStatedShare) {
+  FaceRenderOptions opt;
+  opt.show_skull = opt.show_mandible = opt.show_teeth = false;
+  FaceRenderer skin_only = make_renderer(opt);
+  const Pose rest = open_jaw(0.0);
+  const Image img = skin_only.render(rest.x_W, rest.X_WM);
+  ASSERT_EQ(img.width, 480);
+  ASSERT_EQ(img.height, 360);
+  const double share = drawn_share(img, opt.settings.background);
+  std::printf("front view: skin covers %.1f %% of the frame\n", 100.0 * share);
+  EXPECT_GT(share, 0.25);
+  EXPECT_LT(share, 0.60);
+  double sum = 0.0, sum2 = 0.0;  // luminance spread: shading, not one flat colour
+  for (std::uint8_t v : img.rgb) sum += v, sum2 += double(v) * v;
+  const double n = double(img.rgb.size());
+  EXPECT_GT(std::sqrt(sum2 / n - (sum / n) * (sum / n)), 20.0);
+  // The lips are coloured: some skin nodes are lips, most are not.
+  long lips = 0;
+  for (float w : skin_only.lip_weight()) lips += w > 0.5f ? 1 : 0;
+  std::printf("lip nodes: %ld of %zu\n", lips, skin_only.lip_weight().size());
+  EXPECT_GT(lips, 30);
+  EXPECT_LT(lips, 400);
+}
+
+// Closed mouth, opaque skin: the teeth are hidden (showing them changes almost nothing:
+// only the 0.2 mm slit between the lips, about 80 pixels). Open by 25 deg: they show
+// through the mouth. Translucent skin: they show even closed.
+TEST(FaceRender, TeethShowWhenTheMouthOpensOrTheSkinIsTranslucent) {
+  FaceRenderOptions with, without;
+  without.show_teeth = false;
+  FaceRenderer a = make_renderer(with), b = make_renderer(without);
+  const Pose closed = open_jaw(0.0), open = open_jaw(25.0 * M_PI / 180.0);
+  const long hidden =
+      changed_pixels(a.render(closed.x_W, closed.X_WM), b.render(closed.x_W, closed.X_WM));
+  const long shown = changed_pixels(a.render(open.x_W, open.X_WM), b.render(open.x_W, open.X_WM));
+  a.set_skin_style(MeshStyle::kTranslucent);
+  b.set_skin_style(MeshStyle::kTranslucent);
+  const long through =
+      changed_pixels(a.render(closed.x_W, closed.X_WM), b.render(closed.x_W, closed.X_WM));
+  std::printf("teeth pixels: closed %ld, open %ld, translucent %ld\n", hidden, shown, through);
+  EXPECT_LT(hidden, 250);
+  EXPECT_GT(shown, 800);
+  EXPECT_GT(through, 1500);
+}
+
+// Time per frame at the default size with everything drawn (skin normals recomputed,
+// buffers re-uploaded), averaged over frames after the first.
+TEST(FaceRender, TimePerFrame) {
+  FaceRenderOptions opt;
+  if (const char* aa = std::getenv("JAWSIM_RENDER_AA")) {  // "MSAA,SS" to compare, e.g. 0,2
+    std::sscanf(aa, "%d,%d", &opt.settings.msaa_samples, &opt.settings.supersample);
+  }
+  FaceRenderer r = make_renderer(opt);
+  const Pose pose = open_jaw(0.1);
+  r.render(pose.x_W, pose.X_WM);  // warm-up: first upload, shader variants
+  const int frames = 8;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < frames; ++k) r.render(pose.x_W, pose.X_WM);
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() /
+      frames;
+  const char* threads = std::getenv("LP_NUM_THREADS");
+  std::printf("render %dx%d: %.1f ms per frame (%s, msaa %d, supersample %d, LP_NUM_THREADS=%s)\n",
+              r.options().width, r.options().height, ms, r.info().gl_renderer.c_str(),
+              r.info().msaa_samples, r.info().supersample, threads ? threads : "unset");
+  RecordProperty("ms_per_frame", std::to_string(ms));
+  EXPECT_LT(ms, 2000.0);  // a sanity bound, not a benchmark
+}
+
+TEST(FaceRender, RejectsAStateOfTheWrongSize) {
+  FaceRenderer r = make_renderer();
+  EXPECT_THROW(r.render(Eigen::VectorXd::Zero(9), Iso3::Identity()), std::invalid_argument);
+}
+
+// Sample pictures for people (not checked): JAWSIM_RENDER_SAMPLES=DIR ctest -R Samples.
+TEST(FaceRender, WritesSamplesWhenAsked) {
+  const char* dir = std::getenv("JAWSIM_RENDER_SAMPLES");
+  if (dir == nullptr) GTEST_SKIP() << "set JAWSIM_RENDER_SAMPLES=DIR to write samples";
+  fs::create_directories(dir);
+  const fs::path out(dir);
+  FaceRenderOptions opt;
+  opt.show_inner_layer = true;
+  FaceRenderer r = make_renderer(opt);
+  const Pose closed = open_jaw(0.0), open = open_jaw(25.0 * M_PI / 180.0);
+  const Image front = r.render(closed.x_W, closed.X_WM);
+  write_png(front, out / "front.png");
+  const Image front_open = r.render(open.x_W, open.X_WM);
+  write_png(front_open, out / "open_jaw_front.png");
+  write_png(side_by_side(front, front_open), out / "initial_final.png");
+  r.set_view(FaceView::kThreeQuarter);
+  r.write_frame(closed.x_W, closed.X_WM, out / "three_quarter.png");
+  r.write_frame(open.x_W, open.X_WM, out / "open_jaw_three_quarter.png");
+  r.set_skin_style(MeshStyle::kTranslucent);
+  r.write_frame(closed.x_W, closed.X_WM, out / "translucent_three_quarter.png");
+  r.set_view(FaceView::kFront);
+  r.write_frame(closed.x_W, closed.X_WM, out / "translucent_front.png");
+  r.set_skin_style(MeshStyle::kWireframe);
+  r.write_frame(open.x_W, open.X_WM, out / "wireframe_open_front.png");
+  // A short opening and closing as the runner would write it, and its video.
+  r.set_skin_style(MeshStyle::kOpaque);
+  fs::create_directories(out / "frames");
+  const int n = 24;
+  for (int k = 0; k < n; ++k) {
+    const Pose p = open_jaw(25.0 * M_PI / 180.0 * std::sin(M_PI * k / (n - 1)));
+    r.write_frame(p.x_W, p.X_WM, out / "frames" / frame_name(k));
+  }
+  std::string why;
+  if (!encode_video(out / "frames", 12.0, out / "animation.mp4", &why))
+    std::printf("%s\n", why.c_str());
+}
+
+}  // namespace
+}  // namespace jawsim::render
