@@ -2,12 +2,15 @@ add_library(jawsim_core
   active_set.cpp
   body.cpp
   errors.cpp
+  face_mesh.cpp
+  face_scene.cpp
   face_skin.cpp
   forces.cpp
   integrator.cpp
   json_reader.cpp
   lattice_builders.cpp
   node_incidence.cpp
+  obj_writer.cpp
   output_dir.cpp
   rig/jaw_joint.cpp
   rig/jaw_motion.cpp

@@ -117,12 +117,18 @@ void Integrator::evaluate(const BodyMotion& bodies, double t, const Eigen::Vecto
   }
   // Part of the lattice sleeps: forces on the awake nodes, which are integrated, and on
   // the watched boundary, which may wake; nothing else is touched.
+  // Node by node, a spring between two evaluated nodes is computed twice: cheaper than
+  // the whole lattice only while fewer than half the nodes are evaluated.
   const std::vector<int>& awake = active_.awake();
   const std::vector<int>& watched = active_.boundary();
-  compute_node_forces(model_, incidence_, ws_.bodies, awake.data(), awake.size(), x.data(),
-                      v.data(), ws_.force.data());
-  compute_node_forces(model_, incidence_, ws_.bodies, watched.data(), watched.size(), x.data(),
-                      v.data(), ws_.force.data());
+  if (2 * (awake.size() + watched.size()) > static_cast<std::size_t>(model_.node_count())) {
+    compute_net_forces(model_, ws_.bodies, x.data(), v.data(), ws_.force.data());
+  } else {
+    compute_node_forces(model_, incidence_, ws_.bodies, awake.data(), awake.size(), x.data(),
+                        v.data(), ws_.force.data());
+    compute_node_forces(model_, incidence_, ws_.bodies, watched.data(), watched.size(), x.data(),
+                        v.data(), ws_.force.data());
+  }
   for (int i : awake) {
     const double w = model_.inv_mass[i];
     a[3 * i] = ws_.force[3 * i] * w;

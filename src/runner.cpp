@@ -1,5 +1,6 @@
 #include "jawsim/runner.hpp"
 
+#include "jawsim/obj_writer.hpp"
 #include "jawsim/output_dir.hpp"
 
 #include <nlohmann/json.hpp>
@@ -46,7 +47,7 @@ class CsvFile {
 /// Writes trace.csv (t,node,x,y,z) and rest.csv from the frames it receives.
 class FileSink final : public FrameSink {
  public:
-  FileSink(const Scene& scene, const fs::path& dir) {
+  FileSink(const Scene& scene, const fs::path& dir) : face_(scene.face), dir_(dir) {
     if (scene.output.trace) trace_ = std::make_unique<CsvFile>(dir / "trace.csv", "t,node,x,y,z\n");
     if (scene.jaw) {
       jaw_ = std::make_unique<CsvFile>(
@@ -59,7 +60,12 @@ class FileSink final : public FrameSink {
       fps_ = scene.fps;
     }
   }
-  void on_frame(int /*frame*/, const SkinState& s) override {
+  void on_frame(int frame, const SkinState& s) override {
+    if (face_) {
+      // skin_initial.obj now; the last frame's positions kept for skin_final.obj.
+      if (frame == 0) write_obj(dir_ / "skin_initial.obj", s.x_W, face_->triangles);
+      last_x_W_ = s.x_W;
+    }
     if (!trace_) return;
     for (int i = 0; i < s.node_count(); ++i) {
       const Eigen::Vector3d x = s.x(i);
@@ -78,6 +84,8 @@ class FileSink final : public FrameSink {
                  r.max_force_N);
   }
   void close() {
+    if (face_ && last_x_W_.size() > 0)
+      write_obj(dir_ / "skin_final.obj", last_x_W_, face_->triangles);
     if (trace_) trace_->close();
     if (rest_) rest_->close();
     if (jaw_) jaw_->close();
@@ -85,6 +93,9 @@ class FileSink final : public FrameSink {
 
  private:
   std::unique_ptr<CsvFile> trace_, rest_, jaw_;
+  std::shared_ptr<const FaceSkin> face_;
+  fs::path dir_;
+  Eigen::VectorXd last_x_W_;
   int fps_ = 1;
 };
 
@@ -105,6 +116,17 @@ nlohmann::json summary_json(const Scene& scene, const SimulationResult& r) {
   j["steps_accepted"] = r.stats.steps_accepted;
   j["steps_rejected"] = r.stats.steps_rejected;
   j["force_evals"] = r.stats.force_evals;
+  // Sleeping skin: node-steps integrated against what integrating every node would cost.
+  j["node_steps"] = r.stats.node_steps;
+  j["node_steps_full"] = r.stats.node_steps_full;
+  j["sleeping"] = c.activity.enabled;
+  if (scene.face) {
+    j["face"] = {{"vertices", scene.face->model.node_count()},
+                 {"triangles", scene.face->triangles.size()},
+                 {"edge_springs", scene.face->edge_springs},
+                 {"flap_springs", scene.face->flap_springs},
+                 {"lip_seal_springs", scene.face->seal_springs}};
+  }
   j["dt_min_s"] = r.stats.steps_accepted > 0 ? nlohmann::json(r.stats.dt_min_s) : nlohmann::json();
   j["dt_max_s"] = r.stats.steps_accepted > 0 ? nlohmann::json(r.stats.dt_max_s) : nlohmann::json();
   j["scene"] = scene.file;

@@ -1,5 +1,6 @@
 #include "jawsim/scene.hpp"
 
+#include "face_scene.hpp"
 #include "jawsim/lattice_builders.hpp"
 #include "json_reader.hpp"
 #include "rig/jaw_scene.hpp"
@@ -15,6 +16,8 @@
 #endif
 
 namespace jawsim {
+
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -32,7 +35,8 @@ std::string str(double x) {
 
 IntegratorConfig read_integrator(const JsonReader& r) {
   r.expect_object({"method", "adaptive", "dt_s", "rtol", "atol_m", "dt_min_s", "dt_max_s", "safety",
-                   "fac_min", "fac_max", "pi_beta", "divergence_radius_m", "max_steps"});
+                   "fac_min", "fac_max", "pi_beta", "divergence_radius_m", "max_steps",
+                   "sleeping"});
   IntegratorConfig c;
   if (auto m = r.find("method")) {
     const std::string name = m->as_string();
@@ -52,6 +56,14 @@ IntegratorConfig read_integrator(const JsonReader& r) {
   c.pi_beta = r.number("pi_beta", c.pi_beta, Range::kNonNegative);
   c.divergence_radius_m = r.number("divergence_radius_m", 0.0, Range::kPositive);
   c.max_steps = r.integer("max_steps", 100000000, 1, 2000000000);
+  if (auto z = r.find("sleeping")) {
+    z->expect_object({"enabled", "speed_mps", "force_N", "anchor_motion_m"});
+    ActivityConfig& a = c.activity;
+    a.enabled = z->boolean("enabled", true);
+    a.sleep_speed_mps = z->number("speed_mps", a.sleep_speed_mps, Range::kPositive);
+    a.sleep_force_N = z->number("force_N", a.sleep_force_N, Range::kPositive);
+    a.anchor_motion_m = z->number("anchor_motion_m", a.anchor_motion_m, Range::kPositive);
+  }
   if (c.rtol + c.atol_m <= 0.0) r.fail("rtol and atol_m are both 0: nothing to control");
   if (c.dt_min_s > c.dt_max_s) {
     r.at("dt_min_s")
@@ -211,8 +223,8 @@ void read_grid_lattice(const JsonReader& r, SkinState& s0, SkinModel& model) {
 }
 
 // The skin: exactly one of an inline lattice or a generated grid.
-void read_skin(const JsonReader& r, Scene& scene, SkinModel& model) {
-  r.expect_object({"lattice", "grid", "backend"});
+void read_skin(const JsonReader& r, Scene& scene, SkinModel& model, const Vec3& gravity) {
+  r.expect_object({"lattice", "grid", "face", "backend"});
   if (auto b = r.find("backend")) {
     const std::string name = b->as_string();
     if (name == "lattice")
@@ -222,21 +234,19 @@ void read_skin(const JsonReader& r, Scene& scene, SkinModel& model) {
     else
       b->fail("unknown skin backend '" + name + "' (expected lattice or bullet)");
   }
-  const bool inline_lattice = r.has("lattice");
-  const bool grid = r.has("grid");
-  if (inline_lattice == grid) r.fail("give exactly one of 'lattice' or 'grid'");
-  if (inline_lattice)
+  const int kinds = (r.has("lattice") ? 1 : 0) + (r.has("grid") ? 1 : 0) + (r.has("face") ? 1 : 0);
+  if (kinds != 1) r.fail("give exactly one of 'lattice', 'grid' or 'face'");
+  if (r.has("lattice")) {
     read_inline_lattice(r.at("lattice"), scene.initial, model);
-  else
+  } else if (r.has("grid")) {
     read_grid_lattice(r.at("grid"), scene.initial, model);
-}
-
-// Anchor points are given in world coordinates at t = 0; store them in their body's
-// frame (p_BQ = X_WB(0)^-1 p_WQ) so that they move with the body afterwards.
-void anchor_points_to_body_frames(const BodyMotion& motion, SkinModel& model) {
-  AllBodyKinematics k0;
-  motion.kinematics(0.0, k0);
-  for (Anchor& a : model.anchors) a.p_BQ = k0[static_cast<int>(a.body)].X_WB.inverse() * a.p_BQ;
+  } else {
+    const fs::path scene_dir = fs::path(scene.file).parent_path();
+    auto face = std::make_shared<FaceSkin>(read_face(r.at("face"), scene_dir, gravity));
+    scene.initial = face->initial;
+    model = face->model;
+    scene.face = std::move(face);
+  }
 }
 
 // Every body an anchor names must have something that moves it.
@@ -245,9 +255,11 @@ void check_bodies_available(const JsonReader& root, const Scene& scene, const Sk
     if (model.anchors[k].body != BodyId::kMandible) continue;
     if (scene.jaw) continue;  // the jaw rig moves the mandible
     if (scene.kinematic_motion && scene.kinematic_motion->body == BodyId::kMandible) continue;
-    const std::string where = root.has("skin") && root.at("skin").has("lattice")
+    const JsonReader skin = root.at("skin");
+    const std::string where = skin.has("lattice")
                                   ? "skin.lattice.anchors[" + std::to_string(k) + "].body"
-                                  : "skin.grid.lower_body";
+                              : skin.has("face") ? "skin.face"
+                                                 : "skin.grid.lower_body";
     throw InputError(scene.file, where,
                      "body 'mandible' has no motion: the scene needs a 'jaw' or a "
                      "'kinematic_motion' of the mandible");
@@ -311,18 +323,20 @@ Scene parse_scene(const std::string& json_text, const std::string& file_label) {
   }
   SkinModel model;
   // A rig-only scene may omit the skin; without a jaw the skin is what runs.
-  if (root.has("skin") || !scene.jaw) read_skin(root.at("skin"), scene, model);
+  if (root.has("skin") || !scene.jaw) read_skin(root.at("skin"), scene, model, gravity);
   model.gravity = gravity;
   check_bodies_available(root, scene, model);
   if (scene.rest.enabled && model.node_count() == 0) {
     root.at("rest").fail("rest mode relaxes a skin: the scene has no 'skin'");
   }
-  // A jaw rig reports its mandible relative to its initial pose (X_WB(0) = identity).
-  if (scene.kinematic_motion) {
-    anchor_points_to_body_frames(SinusoidalMotion(*scene.kinematic_motion), model);
-  }
+  // Anchor points were given in world coordinates at t = 0, which are also their body
+  // frame coordinates: every BodyMotion has X_WB(0) = identity (body.hpp).
   finalize_skin_model(model);
-  scene.skin = std::make_shared<const SkinModel>(std::move(model));
+  if (scene.face) {
+    scene.skin = std::shared_ptr<const SkinModel>(scene.face, &scene.face->model);
+  } else {
+    scene.skin = std::make_shared<const SkinModel>(std::move(model));
+  }
   scene.initial.t_s = 0.0;
   return scene;
 }

@@ -55,7 +55,8 @@ TEST(Scene, LoadsTheContractExample) {
 }
 
 TEST(Scene, BundledScenesLoad) {
-  for (const char* name : {"two_node_chain.json", "lattice_chew.json", "default.json"}) {
+  for (const char* name : {"two_node_chain.json", "lattice_chew.json", "jaw_open_close.json",
+                           "jaw_chew.json", "eat.json", "chew.json"}) {
     EXPECT_NO_THROW(load_scene(std::string(JAWSIM_SOURCE_ASSETS) + "/scenes/" + name)) << name;
   }
 }
@@ -139,7 +140,8 @@ TEST(SceneErrors, EachValidationNamesKeyAndProblem) {
        "rest, skin, kinematic_motion, jaw, output)"},
       {"/skin/lattice/nodes/0/mas_kg", 1.0,
        "s.json: skin.lattice.nodes[0].mas_kg: unknown key (expected one of: x, v, mass_kg)"},
-      {"/skin/grid", json::object(), "s.json: skin: give exactly one of 'lattice' or 'grid'"},
+      {"/skin/grid", json::object(),
+       "s.json: skin: give exactly one of 'lattice', 'grid' or 'face'"},
       {"/duration_s", 1e6,
        "s.json: duration_s: duration_s * fps gives 1e+07 frames, more than the limit of 1e+07"},
       {"/kinematic_motion",

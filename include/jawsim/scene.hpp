@@ -5,6 +5,7 @@
 /// overrides replace scene values and are validated the same way.
 
 #include "jawsim/body.hpp"
+#include "jawsim/face_skin.hpp"
 #include "jawsim/integrator.hpp"
 #include "jawsim/jaw_rig_spec.hpp"
 #include "jawsim/skin_model.hpp"
@@ -45,6 +46,8 @@ struct Scene {
   SkinState initial;  ///< state at t = 0
   std::optional<SinusoidalMotionSpec> kinematic_motion;
   std::optional<JawRigSpec> jaw;  ///< the jaw rig in Bullet, when the scene has a "jaw"
+  /// The two-layer face when the skin is `skin.face` (skin then points at face->model).
+  std::shared_ptr<const FaceSkin> face;
   OutputConfig output;
 
   /// False for a rig-only scene (no "skin"): nothing to integrate but the bodies.

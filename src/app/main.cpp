@@ -11,6 +11,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -89,11 +90,24 @@ int report(const jawsim::Scene& scene, const jawsim::SimulationResult& r, const 
                  scene.file.c_str(), r.outcome.t_s, r.outcome.reason.c_str(), out.c_str());
     return kExitDiverged;
   }
-  std::printf(
-      "jawsim: %s: ok: %d frames, %.6g s simulated in %.3f s wall (%lld steps, %lld rejected, "
-      "%lld force evaluations) -> %s\n",
-      scene.file.c_str(), r.frames, r.sim_time_s, r.wall_time_s, r.stats.steps_accepted,
-      r.stats.steps_rejected, r.stats.force_evals, out.c_str());
+  std::printf("jawsim: %s: ok: %d frames, %.6g s simulated in %.3f s wall", scene.file.c_str(),
+              r.frames, r.sim_time_s, r.wall_time_s);
+  if (scene.has_skin()) {
+    std::printf("; skin: %d nodes, %lld steps (%lld rejected), %lld force evaluations",
+                scene.skin->node_count(), r.stats.steps_accepted, r.stats.steps_rejected,
+                r.stats.force_evals);
+    if (r.stats.node_steps_full > r.stats.node_steps) {
+      std::printf(", %.0f%% of node-steps slept",
+                  100.0 * (1.0 - static_cast<double>(r.stats.node_steps) /
+                                     static_cast<double>(r.stats.node_steps_full)));
+    }
+  }
+  if (r.jaw) {
+    std::printf("; jaw: %lld Bullet steps, opening up to %.1f deg, smallest teeth gap %.3f mm",
+                r.jaw->bullet_steps, r.jaw->max_opening_rad * 180.0 / M_PI,
+                r.jaw->min_teeth_gap_m * 1e3);
+  }
+  std::printf(" -> %s\n", out.c_str());
   if (r.rest_not_converged > 0) {
     std::printf("jawsim: rest mode did not converge in %d frames (see rest.csv)\n",
                 r.rest_not_converged);
@@ -111,7 +125,7 @@ int run_command(const std::string& scene_file, const std::string& out,
 
 // Bare `jawsim`: the bundled default scene into ./out.
 int run_default() {
-  return run_command((jawsim::asset_dir() / "scenes" / "default.json").string(), "out", {});
+  return run_command((jawsim::asset_dir() / "scenes" / "chew.json").string(), "out", {});
 }
 
 }  // namespace
