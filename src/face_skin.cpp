@@ -148,7 +148,9 @@ int add_lip_seal(const SurfaceMesh& mesh, const std::vector<std::pair<int, int>>
       }
     }
     if (best < 0) continue;
-    skin.model.springs.push_back(Spring{u, best, 0.0, p.lip_seal_ks, 0.0});
+    // Rest length: the lips' distance at rest (they touch but are separate rows), so
+    // the seal pulls only once the jaw parts them.
+    skin.model.springs.push_back(Spring{u, best, best_d, p.lip_seal_ks, 0.0});
     skin.lip_pairs.emplace_back(u, best);
     ++count;
   }

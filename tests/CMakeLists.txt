@@ -17,6 +17,7 @@ jawsim_add_test(test_integrators test_integrators.cpp)
 jawsim_add_test(test_rest_mode test_rest_mode.cpp)
 jawsim_add_test(test_face_skin test_face_skin.cpp)
 jawsim_add_test(test_active_set test_active_set.cpp)
+jawsim_add_test(test_face_scene test_face_scene.cpp)
 jawsim_add_test(test_scene test_scene.cpp)
 jawsim_add_test(test_cli test_cli.cpp)
 # Replaces global operator new to count allocations: a binary of its own.

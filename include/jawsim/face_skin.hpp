@@ -38,7 +38,7 @@ struct FaceSkinParams {
   double anchor_ks = 4.0;             ///< each outer-to-inner spring, N/m
   double anchor_kd = 0.0;             ///< N s/m
   double blend_width_m = 0.015;       ///< half-width of the band where anchors blend, m, > 0
-  double lip_seal_ks = 0.0;           ///< zero-rest springs joining facing lip vertices, N/m
+  double lip_seal_ks = 0.0;           ///< springs across the mouth slit (rest: the lips' gap), N/m
   double lip_seal_max_gap_m = 0.002;  ///< lips farther apart at rest are not sealed, m
   double node_damping = 0.01;         ///< N s/m
   Vec3 gravity = Vec3::Zero();        ///< m/s^2
