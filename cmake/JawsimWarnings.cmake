@@ -2,6 +2,9 @@
 function(jawsim_target_defaults target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow
                                            -Wnon-virtual-dtor -Wconversion-null)
+  # sqrt and friends need not set errno (nothing reads it): sqrt becomes one
+  # instruction with no error branch in the spring loop.
+  target_compile_options(${target} PRIVATE -fno-math-errno)
   if(JAWSIM_SANITIZE)
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined
                                              -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

@@ -2,6 +2,8 @@
 
 #include "jawsim/obj_writer.hpp"
 #include "jawsim/output_dir.hpp"
+#include "progress.hpp"
+#include "render_sink.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -10,6 +12,8 @@
 #include <fstream>
 #include <memory>
 #include <stdexcept>
+#include <utility>
+#include <vector>
 
 namespace jawsim {
 
@@ -99,12 +103,46 @@ class FileSink final : public FrameSink {
   int fps_ = 1;
 };
 
+/// Hands every callback to each of several sinks, in order (null entries skipped).
+class FanOutSink final : public FrameSink {
+ public:
+  explicit FanOutSink(std::vector<FrameSink*> sinks) : sinks_(std::move(sinks)) {}
+  void on_bodies(int frame, const AllBodyKinematics& bodies) override {
+    for (FrameSink* s : sinks_)
+      if (s) s->on_bodies(frame, bodies);
+  }
+  void on_frame(int frame, const SkinState& state) override {
+    for (FrameSink* s : sinks_)
+      if (s) s->on_frame(frame, state);
+  }
+  void on_jaw(int frame, const JawFrame& jaw) override {
+    for (FrameSink* s : sinks_)
+      if (s) s->on_jaw(frame, jaw);
+  }
+  void on_rest(int frame, const RelaxResult& result) override {
+    for (FrameSink* s : sinks_)
+      if (s) s->on_rest(frame, result);
+  }
+
+ private:
+  std::vector<FrameSink*> sinks_;
+};
+
+nlohmann::json render_json(const RenderReport& r) {
+  return {{"frames", r.frames},
+          {"width", r.width},
+          {"height", r.height},
+          {"ms_per_frame", r.ms_per_render()},
+          {"key_frame_s", r.key_frame_s >= 0.0 ? nlohmann::json(r.key_frame_s) : nlohmann::json()},
+          {"video", r.video}};
+}
+
 nlohmann::json summary_json(const Scene& scene, const SimulationResult& r) {
   const SkinModel& m = *scene.skin;
   const IntegratorConfig& c = scene.integrator;
   nlohmann::json j;
   j["status"] = r.outcome.ok() ? "ok" : "diverged";
-  j["method"] = method_name(c.method);
+  j["method"] = r.scheme.empty() ? method_name(c.method) : r.scheme;  // bullet: its own scheme
   j["adaptive"] = c.adaptive;
   j["skin"] = skin_backend_name(scene.skin_backend);
   j["nodes"] = m.node_count();
@@ -167,13 +205,22 @@ void write_text(const fs::path& path, const std::string& text) {
 
 }  // namespace
 
-SimulationResult run_scene(const Scene& scene, const fs::path& out_dir) {
+SimulationResult run_scene(const Scene& scene, const fs::path& out_dir, RenderReport* render) {
   StagedOutputDir out(out_dir);
-  FileSink sink(scene, out.staging());
+  RenderReport report;
+  FileSink files(scene, out.staging());
+  const std::unique_ptr<RenderSink> frames = RenderSink::make(scene, out.staging(), report);
+  Progress progress(scene.frame_count());
+  FanOutSink sink({&files, frames.get(), &progress});
   const SimulationResult result = simulate(scene, &sink);
-  sink.close();
-  write_text(out.staging() / "summary.json", summary_json(scene, result).dump(2) + "\n");
+  files.close();
+  if (frames) frames->finish(out_dir);
+  progress.finish();
+  nlohmann::json summary = summary_json(scene, result);
+  if (frames) summary["render"] = render_json(report);
+  write_text(out.staging() / "summary.json", summary.dump(2) + "\n");
   out.commit();
+  if (render) *render = std::move(report);
   return result;
 }
 

@@ -266,6 +266,50 @@ void check_bodies_available(const JsonReader& root, const Scene& scene, const Sk
   }
 }
 
+// "output": what to write besides summary.json. The render keys are read even when
+// render is off, so a typo fails the same way either way.
+OutputConfig read_output(const JsonReader& r, double duration_s) {
+  r.expect_object({"trace", "render", "render_every", "render_width", "render_height",
+                   "render_view", "render_skin", "key_frame_s", "video"});
+  OutputConfig o;
+  o.trace = r.boolean("trace", false);
+  o.video = r.boolean("video", false);
+  // The video is made from the frames: video alone turns rendering on.
+  o.render = r.boolean("render", o.video);
+  if (o.video && !o.render)
+    r.at("video").fail("needs output.render (the video is made from the frames)");
+  o.render_every = r.integer("render_every", o.render_every, 1, 100000);
+  o.render_width = r.integer("render_width", o.render_width, 16, 4096);
+  o.render_height = r.integer("render_height", o.render_height, 16, 4096);
+  if (auto v = r.find("render_view")) {
+    const std::string name = v->as_string();
+    if (name == "front")
+      o.render_view = RenderView::kFront;
+    else if (name == "three_quarter")
+      o.render_view = RenderView::kThreeQuarter;
+    else
+      v->fail("unknown view '" + name + "' (expected front or three_quarter)");
+  }
+  if (auto k = r.find("render_skin")) {
+    const std::string name = k->as_string();
+    if (name == "opaque")
+      o.render_skin = RenderSkin::kOpaque;
+    else if (name == "translucent")
+      o.render_skin = RenderSkin::kTranslucent;
+    else if (name == "wireframe")
+      o.render_skin = RenderSkin::kWireframe;
+    else
+      k->fail("unknown skin style '" + name + "' (expected opaque, translucent or wireframe)");
+  }
+  if (auto k = r.find("key_frame_s")) {
+    o.key_frame_s = k->as_number(Range::kNonNegative);
+    if (*o.key_frame_s > duration_s) {
+      k->fail("must not exceed duration_s (" + str(duration_s) + " s), got " + str(*o.key_frame_s));
+    }
+  }
+  return o;
+}
+
 void validate_frames(const JsonReader& root, const Scene& scene) {
   const double frames = std::floor(scene.duration_s * scene.fps + 1e-9) + 1.0;
   if (frames > kMaxFrames) {
@@ -308,11 +352,7 @@ Scene parse_scene(const std::string& json_text, const std::string& file_label) {
   if (auto i = root.find("integrator")) scene.integrator = read_integrator(*i);
   if (auto r = root.find("rest")) scene.rest = read_rest(*r);
   if (auto m = root.find("kinematic_motion")) scene.kinematic_motion = read_kinematic_motion(*m);
-  if (auto o = root.find("output")) {
-    o->expect_object({"trace", "render"});
-    scene.output.trace = o->boolean("trace", false);
-    scene.output.render = o->boolean("render", false);
-  }
+  if (auto o = root.find("output")) scene.output = read_output(*o, scene.duration_s);
   const Vec3 gravity = root.vec3("gravity", Vec3::Zero());
   if (auto j = root.find("jaw")) {
     if (scene.kinematic_motion) {
@@ -382,7 +422,9 @@ void apply_overrides(Scene& scene, const Overrides& o) {
   if (o.duration_s) scene.duration_s = *o.duration_s;
   if (o.fps) scene.fps = *o.fps;
   if (o.trace) scene.output.trace = true;
-  if (o.no_render) scene.output.render = false;
+  if (o.render || o.video) scene.output.render = true;
+  if (o.video) scene.output.video = true;
+  if (o.no_render) scene.output.render = scene.output.video = false;
   if (c.rtol + c.atol_m <= 0.0) {
     throw InputError(cl, o.rtol ? "--rtol" : "--atol",
                      "rtol and atol are both 0: nothing to control");

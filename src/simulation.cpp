@@ -1,5 +1,7 @@
 #include "jawsim/simulation.hpp"
 
+#include "jawsim/skin_stepper.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <optional>
@@ -38,23 +40,21 @@ void record_jaw_frame(int k, double t_k, const JawRig& rig, JawStats& stats, Fra
 }  // namespace
 
 SimulationResult simulate(const Scene& scene, FrameSink* sink) {
-  if (scene.skin_backend == SkinBackend::kBullet) {
-    throw std::runtime_error(
-        "skin backend 'bullet' (the Bullet soft-body cross-check) is not built yet");
-  }
+  check_bullet_can_express(scene);  // before the rig is built: invalid input fails fast
   const auto wall_start = std::chrono::steady_clock::now();
-  const SkinModel& model = *scene.skin;
   const std::unique_ptr<BodyMotion> bodies = make_body_motion(scene);
   JawRig* const rig = dynamic_cast<JawRig*>(bodies.get());
   // A rig-only scene has no skin to integrate: its frames are the rig's.
-  std::optional<Integrator> integrator;
-  if (scene.has_skin()) integrator.emplace(model, scene.integrator);
+  // Our integrator or the Bullet soft body, as the scene's skin backend says.
+  std::unique_ptr<SkinStepper> integrator;
+  if (scene.has_skin()) integrator = make_skin_stepper(scene);
   SkinState state = scene.initial;
   if (integrator) integrator->reset(state);
 
   SimulationResult result;
   if (rig) result.jaw.emplace();
   const int frames = scene.frame_count();
+  AllBodyKinematics kinematics;
   for (int k = 0; k < frames; ++k) {
     const double t_k = frame_time(scene, k);
     bodies->prepare(t_k);
@@ -78,7 +78,11 @@ SimulationResult simulate(const Scene& scene, FrameSink* sink) {
     }
     result.sim_time_s = state.t_s;
     if (!result.outcome.ok()) break;
-    if (sink) sink->on_frame(k, state);
+    if (sink) {
+      bodies->kinematics(t_k, kinematics);
+      sink->on_bodies(k, kinematics);
+      sink->on_frame(k, state);
+    }
     if (rig) record_jaw_frame(k, t_k, *rig, *result.jaw, sink);
     ++result.frames;
   }
@@ -92,7 +96,10 @@ SimulationResult simulate(const Scene& scene, FrameSink* sink) {
     }
     result.sim_time_s = state.t_s;
   }
-  if (integrator) result.stats = integrator->stats();
+  if (integrator) {
+    result.stats = integrator->stats();
+    result.scheme = integrator->scheme();
+  }
   if (rig) {
     result.jaw->bullet_steps = rig->steps();
     result.jaw->bullet_dt_s = rig->step_s();

@@ -36,3 +36,23 @@ jawsim_add_test(test_render_io test_render_io.cpp)
 target_link_libraries(test_render_io PRIVATE jawsim_render)
 jawsim_add_test(test_render_face test_render_face.cpp)
 target_link_libraries(test_render_face PRIVATE jawsim_render)
+# The Bullet soft body (--skin bullet, src/softbody/): analytic oscillator and chain,
+# first-order convergence, damping and moving anchors against our RK4, refusals.
+jawsim_add_test(test_bullet_skin test_bullet_skin.cpp)
+# jawsim compare: files, columns, first-order distances, exit codes; run --skin bullet.
+jawsim_add_test(test_compare test_compare.cpp)
+add_dependencies(test_compare jawsim)
+# jawsim run with rendering: frames, initial_final.png, --no-render, keys, --video.
+jawsim_add_test(test_render_run test_render_run.cpp)
+target_link_libraries(test_render_run PRIVATE jawsim_render)
+add_dependencies(test_render_run jawsim)
+# jawsim study (src/study/): spectrum and stability theory against analytic lattices, the
+# stability and work-precision sweeps on the one-node oscillator, the CLI end to end.
+jawsim_add_test(test_study_spectrum test_study_spectrum.cpp)
+jawsim_add_test(test_study_stability test_study_stability.cpp)
+jawsim_add_test(test_study_work_precision test_study_work_precision.cpp)
+jawsim_add_test(test_study test_study.cpp)
+foreach(t test_study_spectrum test_study_stability test_study_work_precision)
+  target_link_libraries(${t} PRIVATE jawsim_study)
+endforeach()
+add_dependencies(test_study jawsim)

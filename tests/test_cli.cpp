@@ -220,6 +220,11 @@ TEST_F(Cli, BareJawsimRunsTheDefaultSceneIntoOut) {
   const json s = json::parse(read_file(dir_ / "out" / "summary.json"));
   EXPECT_EQ(s["status"], "ok");
   EXPECT_GT(s["nodes"].get<int>(), 100);
+  // The default scene renders small frames (every 2nd of 97) and the figure.
+  EXPECT_EQ(s["render"]["frames"], 49);
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "frames" / "frame_00000.png"));
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "frames" / "frame_00048.png"));
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "initial_final.png"));
 }
 
 }  // namespace

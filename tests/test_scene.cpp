@@ -180,6 +180,89 @@ TEST(SceneErrors, MissingKeysAndDuplicates) {
             "s.json: skin.grid: nx * ny = 10000000000 nodes exceeds the limit of 5000000");
 }
 
+TEST(Scene, RenderKeysLandInTheOutputConfig) {
+  json j = two_nodes();
+  EXPECT_FALSE(parse_scene(j.dump(), "s.json").output.render);
+  j["output"] = {{"render", true},
+                 {"render_every", 3},
+                 {"render_width", 320},
+                 {"render_height", 240},
+                 {"render_view", "three_quarter"},
+                 {"render_skin", "wireframe"},
+                 {"key_frame_s", 0.5},
+                 {"video", true}};
+  const OutputConfig o = parse_scene(j.dump(), "s.json").output;
+  EXPECT_TRUE(o.render);
+  EXPECT_EQ(o.render_every, 3);
+  EXPECT_EQ(o.render_width, 320);
+  EXPECT_EQ(o.render_height, 240);
+  EXPECT_EQ(o.render_view, RenderView::kThreeQuarter);
+  EXPECT_EQ(o.render_skin, RenderSkin::kWireframe);
+  EXPECT_EQ(o.key_frame_s, 0.5);
+  EXPECT_TRUE(o.video);
+  // The video is made from the frames: video alone turns rendering on.
+  j["output"] = {{"video", true}};
+  EXPECT_TRUE(parse_scene(j.dump(), "s.json").output.render);
+}
+
+TEST(SceneErrors, RenderKeysNameKeyAndProblem) {
+  struct Case {
+    const char* pointer;
+    json value;
+    const char* message;
+  };
+  const std::vector<Case> cases = {
+      {"/output/render", "yes", "s.json: output.render: expected true or false, got a string"},
+      {"/output/render_every", 0, "s.json: output.render_every: must be in [1, 100000], got 0"},
+      {"/output/render_width", 8, "s.json: output.render_width: must be in [16, 4096], got 8"},
+      {"/output/render_height", 240.5,
+       "s.json: output.render_height: expected an integer, got a non-integer number"},
+      {"/output/render_view", "side",
+       "s.json: output.render_view: unknown view 'side' (expected front or three_quarter)"},
+      {"/output/render_skin", "glass",
+       "s.json: output.render_skin: unknown skin style 'glass' (expected opaque, translucent or "
+       "wireframe)"},
+      {"/output/key_frame_s", -0.1, "s.json: output.key_frame_s: must be >= 0, got -0.1"},
+      {"/output/key_frame_s", 5.0,
+       "s.json: output.key_frame_s: must not exceed duration_s (1 s), got 5"},
+      {"/output/video", 1, "s.json: output.video: expected true or false, got a number"},
+      {"/output/frames", true,
+       "s.json: output.frames: unknown key (expected one of: trace, render, render_every, "
+       "render_width, render_height, render_view, render_skin, key_frame_s, video)"},
+  };
+  for (const Case& c : cases) {
+    json j = two_nodes();
+    j[json::json_pointer(c.pointer)] = c.value;
+    EXPECT_EQ(error_of(j), c.message) << c.pointer;
+  }
+  json j = two_nodes();
+  j["output"] = {{"render", false}, {"video", true}};
+  EXPECT_EQ(error_of(j),
+            "s.json: output.video: needs output.render (the video is made from the frames)");
+}
+
+TEST(Scene, RenderOverrides) {
+  json j = two_nodes();
+  j["output"] = {{"render", true}, {"video", true}};
+  Scene s = parse_scene(j.dump(), "s.json");
+  Overrides o;
+  o.no_render = true;
+  apply_overrides(s, o);
+  EXPECT_FALSE(s.output.render);
+  EXPECT_FALSE(s.output.video);
+  o = Overrides{};
+  o.video = true;  // implies --render
+  apply_overrides(s, o);
+  EXPECT_TRUE(s.output.render);
+  EXPECT_TRUE(s.output.video);
+  s = parse_scene(two_nodes().dump(), "s.json");
+  o = Overrides{};
+  o.render = true;
+  apply_overrides(s, o);
+  EXPECT_TRUE(s.output.render);
+  EXPECT_FALSE(s.output.video);
+}
+
 TEST(SceneErrors, FilesThatCannotBeRead) {
   try {
     load_scene("/nonexistent/scene.json");

@@ -21,9 +21,23 @@ namespace jawsim {
 enum class SkinBackend { kLattice, kBullet };
 const char* skin_backend_name(SkinBackend backend);
 
+/// Which default camera framing the frames use (render::FaceView).
+enum class RenderView { kFront, kThreeQuarter };
+/// How the outer skin is drawn (render::MeshStyle); not opaque also shows the inner layer.
+enum class RenderSkin { kOpaque, kTranslucent, kWireframe };
+
 struct OutputConfig {
-  bool trace = false;   ///< write trace.csv
-  bool render = false;  ///< write frames (rendering comes with the renderer)
+  bool trace = false;       ///< write trace.csv
+  bool render = false;      ///< write frames/frame_%05d.png and initial_final.png
+  int render_every = 1;     ///< render every k-th output frame, >= 1
+  int render_width = 480;   ///< px
+  int render_height = 360;  ///< px
+  RenderView render_view = RenderView::kFront;
+  RenderSkin render_skin = RenderSkin::kOpaque;
+  /// Time of the right-hand picture of initial_final.png; unset: the frame of widest
+  /// jaw opening (scenes with a jaw), else the last frame.
+  std::optional<double> key_frame_s;
+  bool video = false;  ///< animation.mp4 from the frames (needs ffmpeg; implies render)
 };
 
 /// Rest mode (the seed's "move the outer layer until springs come to rest"): at each
@@ -74,7 +88,9 @@ struct Overrides {
   std::optional<double> duration_s;
   std::optional<int> fps;
   bool trace = false;
-  bool no_render = false;
+  bool render = false;     ///< --render
+  bool video = false;      ///< --video (implies --render)
+  bool no_render = false;  ///< --no-render: wins over the scene, --render and --video
 };
 
 /// Applies overrides and re-validates; throws InputError("command line", "--dt", ...).

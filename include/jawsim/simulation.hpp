@@ -9,6 +9,7 @@
 
 #include <memory>
 #include <optional>
+#include <string>
 
 namespace jawsim {
 
@@ -18,6 +19,12 @@ class FrameSink {
  public:
   virtual ~FrameSink() = default;
   virtual void on_frame(int frame, const SkinState& state) = 0;
+  /// Every body's pose and velocity at frame t_k (called before on_frame; the BodyMotion
+  /// convention: X_WB = identity at t = 0). The renderer draws the bones with it.
+  virtual void on_bodies(int frame, const AllBodyKinematics& bodies) {
+    (void)frame;
+    (void)bodies;
+  }
   /// Scenes with a jaw: the rig at frame t_k (called after on_frame).
   virtual void on_jaw(int frame, const JawFrame& jaw) {
     (void)frame;
@@ -35,6 +42,9 @@ struct SimulationResult {
   double sim_time_s = 0.0;   ///< simulated time reached
   double wall_time_s = 0.0;  ///< wall-clock time of the integration
   StepStats stats;
+  /// The scheme that stepped the skin: the method name, or kBulletSchemeName for the
+  /// Bullet skin (whose own scheme replaces the scene's method); empty without a skin.
+  std::string scheme;
   long long rest_steps = 0;    ///< rest mode: steps over all frames
   int rest_not_converged = 0;  ///< rest mode: frames that hit max_steps_per_frame
   std::optional<JawStats> jaw;  ///< scenes with a jaw

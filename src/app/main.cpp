@@ -5,9 +5,11 @@
 //   jawsim                      (the bundled default scene into ./out)
 // Exit status: 0 finished, 2 invalid input, 3 diverged, 1 any other failure.
 
+#include "jawsim/compare.hpp"
 #include "jawsim/errors.hpp"
 #include "jawsim/runner.hpp"
 #include "jawsim/scene.hpp"
+#include "jawsim/study.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -15,6 +17,7 @@
 #include <cstdio>
 #include <exception>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -29,9 +32,10 @@ struct CommandLine {
   std::string out = "out";
   std::string method;
   std::string skin;
-  double dt = 0.0, rtol = 0.0, atol = 0.0, duration = 0.0;
+  double dt = 0.0, rtol = 0.0, atol = 0.0, duration = 0.0, bullet_dt = 0.0;
   int fps = 0;
   bool adaptive = false, fixed = false, trace = false, no_render = false;
+  bool render = false, video = false;
 };
 
 void add_scene_options(CLI::App& cmd, CommandLine& cl, bool with_overrides) {
@@ -50,7 +54,11 @@ void add_scene_options(CLI::App& cmd, CommandLine& cl, bool with_overrides) {
   cmd.add_option("--duration", cl.duration, "Simulated duration, s");
   cmd.add_option("--fps", cl.fps, "Output frames per second");
   cmd.add_flag("--trace", cl.trace, "Write trace.csv");
-  cmd.add_flag("--no-render", cl.no_render, "Do not render frames");
+  auto* no_render = cmd.add_flag("--no-render", cl.no_render, "Do not render frames");
+  cmd.add_flag("--render", cl.render, "Render frames/frame_%05d.png and initial_final.png")
+      ->excludes(no_render);
+  cmd.add_flag("--video", cl.video, "Also write animation.mp4 (needs ffmpeg; implies --render)")
+      ->excludes(no_render);
 }
 
 jawsim::Overrides to_overrides(const CLI::App& cmd, const CommandLine& cl) {
@@ -81,11 +89,19 @@ jawsim::Overrides to_overrides(const CLI::App& cmd, const CommandLine& cl) {
   if (cl.fixed) o.adaptive = false;
   o.trace = cl.trace;
   o.no_render = cl.no_render;
+  o.render = cl.render;
+  o.video = cl.video;
   return o;
 }
 
-int report(const jawsim::Scene& scene, const jawsim::SimulationResult& r, const std::string& out) {
+void print_notes(const jawsim::RenderReport& render) {
+  for (const std::string& note : render.notes) std::printf("jawsim: %s\n", note.c_str());
+}
+
+int report(const jawsim::Scene& scene, const jawsim::SimulationResult& r,
+           const jawsim::RenderReport& render, const std::string& out) {
   if (!r.outcome.ok()) {
+    print_notes(render);
     std::fprintf(stderr, "jawsim: %s: diverged at t = %.6g s: %s (summary in %s)\n",
                  scene.file.c_str(), r.outcome.t_s, r.outcome.reason.c_str(), out.c_str());
     return kExitDiverged;
@@ -107,7 +123,12 @@ int report(const jawsim::Scene& scene, const jawsim::SimulationResult& r, const 
                 r.jaw->bullet_steps, r.jaw->max_opening_rad * 180.0 / M_PI,
                 r.jaw->min_teeth_gap_m * 1e3);
   }
+  if (render.renders > 0) {
+    std::printf("; rendered %d frames at %dx%d, %.0f ms each%s", render.frames, render.width,
+                render.height, render.ms_per_render(), render.video ? ", animation.mp4" : "");
+  }
   std::printf(" -> %s\n", out.c_str());
+  print_notes(render);
   if (r.rest_not_converged > 0) {
     std::printf("jawsim: rest mode did not converge in %d frames (see rest.csv)\n",
                 r.rest_not_converged);
@@ -115,17 +136,92 @@ int report(const jawsim::Scene& scene, const jawsim::SimulationResult& r, const 
   return kExitOk;
 }
 
+/// `jawsim study` options (jawsim/study.hpp); unset ones take the mode's defaults.
+struct StudyCommandLine {
+  bool quick = false, no_charts = false;
+  int repeats = 0;
+  double duration = 0.0, max_run_s = 0.0;
+  std::string mesh, python;
+  std::vector<std::string> skip;
+};
+
+void add_study_options(CLI::App& cmd, StudyCommandLine& sl) {
+  cmd.add_flag("--quick", sl.quick,
+               "A few-minute run: coarse mesh, 1 repeat, every other decade of rtol");
+  cmd.add_option("--repeats", sl.repeats, "Up to N timed runs per setting, median (default 3)");
+  cmd.add_option("--mesh", sl.mesh,
+                 "Face mesh: scene (the scene's own, default), coarse, default or fine");
+  cmd.add_option("--duration", sl.duration, "Work-precision simulated time, s (default 0.6)");
+  cmd.add_option("--max-run-s", sl.max_run_s,
+                 "Skip runs predicted to take longer, s (default 40; quick 20)");
+  cmd.add_flag("--no-charts", sl.no_charts, "Write the CSVs only");
+  cmd.add_option("--python", sl.python, "Python with matplotlib for the charts");
+  cmd.add_option("--skip", sl.skip, "Parts to leave out: work-precision, stability, scaling");
+}
+
+int study_command(const CLI::App& cmd, const CommandLine& cl, const StudyCommandLine& sl) {
+  jawsim::StudyOptions o;
+  o.quick = sl.quick;
+  if (cmd.count("--repeats") > 0) o.repeats = sl.repeats;
+  if (cmd.count("--duration") > 0) o.duration_s = sl.duration;
+  if (cmd.count("--max-run-s") > 0) o.max_run_s = sl.max_run_s;
+  if (cmd.count("--mesh") > 0) {
+    o.mesh = jawsim::study_mesh_from_name(sl.mesh);
+    if (!o.mesh) {
+      throw jawsim::InputError(
+          "command line", "--mesh",
+          "unknown mesh '" + sl.mesh + "' (expected scene, coarse, default or fine)");
+    }
+  }
+  for (const std::string& part : sl.skip) {
+    if (part == "work-precision")
+      o.work_precision = false;
+    else if (part == "stability")
+      o.stability = false;
+    else if (part == "scaling")
+      o.scaling = false;
+    else
+      throw jawsim::InputError(
+          "command line", "--skip",
+          "unknown part '" + part + "' (expected work-precision, stability or scaling)");
+  }
+  o.charts = !sl.no_charts;
+  o.python = sl.python;
+  jawsim::run_study(cl.scene, cl.out, o);
+  return kExitOk;
+}
+
+// `jawsim compare`: the run overrides apply to the scene first (the lattice side runs
+// it as overridden; --skin does not apply: both skins run).
+int compare_command(const CLI::App& cmd, const CommandLine& cl) {
+  const jawsim::Overrides overrides = to_overrides(cmd, cl);
+  if (overrides.skin) {
+    throw jawsim::InputError("command line", "--skin", "compare runs both skins; drop --skin");
+  }
+  jawsim::Scene scene = jawsim::load_scene(cl.scene);
+  jawsim::apply_overrides(scene, overrides);
+  jawsim::CompareOptions options;
+  if (cmd.count("--bullet-dt") > 0) options.bullet_dt_s = cl.bullet_dt;
+  const jawsim::CompareResult r = jawsim::compare_scene(scene, options, cl.out);
+  std::fputs(jawsim::compare_report(r, cl.out).c_str(), stdout);
+  return r.diverged() ? kExitDiverged : kExitOk;
+}
+
 int run_command(const std::string& scene_file, const std::string& out,
                 const jawsim::Overrides& overrides) {
   jawsim::Scene scene = jawsim::load_scene(scene_file);
   jawsim::apply_overrides(scene, overrides);
-  const jawsim::SimulationResult r = jawsim::run_scene(scene, out);
-  return report(scene, r, out);
+  jawsim::RenderReport render;
+  const jawsim::SimulationResult r = jawsim::run_scene(scene, out, &render);
+  return report(scene, r, render, out);
 }
 
-// Bare `jawsim`: the bundled default scene into ./out.
-int run_default() {
-  return run_command((jawsim::asset_dir() / "scenes" / "chew.json").string(), "out", {});
+// Bare `jawsim`: the bundled default scene into ./out (it renders small frames; its
+// output keys say so), `jawsim --no-render` without them.
+int run_default(bool no_render) {
+  jawsim::Overrides overrides;
+  overrides.no_render = no_render;
+  return run_command((jawsim::asset_dir() / "scenes" / "chew.json").string(), "out", overrides);
 }
 
 }  // namespace
@@ -134,12 +230,19 @@ int main(int argc, char** argv) {
   CLI::App app{"jawsim: a movable jaw with a two-layer face skin"};
   app.require_subcommand(0, 1);
   CommandLine cl;
+  bool bare_no_render = false;
+  app.add_flag("--no-render", bare_no_render, "Bare jawsim: do not render the default scene");
   CLI::App* run = app.add_subcommand("run", "Simulate a scene and write its outputs");
   CLI::App* compare = app.add_subcommand("compare", "Custom lattice vs Bullet soft body");
   CLI::App* study = app.add_subcommand("study", "Speed-vs-accuracy and stability sweeps");
   add_scene_options(*run, cl, true);
-  add_scene_options(*compare, cl, false);
+  add_scene_options(*compare, cl, true);
+  compare->add_option("--bullet-dt", cl.bullet_dt,
+                      "Bullet's fixed step, s (default: the scene's dt_s, or for an adaptive "
+                      "scene min(dt_max_s, 1 / omega_max))");
   add_scene_options(*study, cl, false);
+  StudyCommandLine sl;
+  add_study_options(*study, sl);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -152,12 +255,9 @@ int main(int argc, char** argv) {
   }
   try {
     if (run->parsed()) return run_command(cl.scene, cl.out, to_overrides(*run, cl));
-    if (compare->parsed() || study->parsed()) {
-      std::fprintf(stderr, "jawsim: %s: not built yet in this version\n",
-                   compare->parsed() ? "compare" : "study");
-      return kExitFailure;
-    }
-    return run_default();
+    if (compare->parsed()) return compare_command(*compare, cl);
+    if (study->parsed()) return study_command(*study, cl, sl);
+    return run_default(bare_no_render);
   } catch (const jawsim::InputError& e) {
     std::fprintf(stderr, "jawsim: %s\n", e.what());
     return kExitInvalidInput;

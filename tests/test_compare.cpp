@@ -1,0 +1,303 @@
+// `jawsim compare`: on a small lattice on a swinging mandible, the files and columns of
+// the contract, distances that make sense (zero at t = 0, the Bullet side shrinking
+// toward ours at first order as its step halves, our RK4 closer to the reference), and
+// the command line (`compare`, `run --skin bullet`) with its exit codes.
+
+#include "jawsim/compare.hpp"
+#include "jawsim/errors.hpp"
+#include "jawsim/scene.hpp"
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <sys/wait.h>
+#include <unistd.h>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace jawsim {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// A 4 x 4 sheet, lower half on the mandible, which swings 0.2 rad at 2 Hz; gravity,
+// spring and anchor dampers, node damping. Fixed-step RK4 at 1 ms: the lattice side is
+// 1e-9 m from the truth, Bullet's first-order error is what the distances show.
+json sheet_scene() {
+  return json::parse(R"({
+    "name": "compare sheet", "duration_s": 0.5, "fps": 20, "gravity": [0, -9.81, 0],
+    "integrator": {"method": "rk4", "adaptive": false, "dt_s": 0.001, "dt_max_s": 0.002},
+    "skin": {"grid": {"nx": 4, "ny": 4, "spacing_m": 0.01, "origin_m": [-0.015, -0.03, 0.1],
+                      "mass_kg": 0.002, "ks": 20.0, "kd": 0.002, "diagonals": true,
+                      "anchor_ks": 5.0, "anchor_kd": 0.001, "anchor_depth_m": 0.008,
+                      "split_y_m": -0.015, "lower_body": "mandible", "upper_body": "skull",
+                      "node_damping": 0.01}},
+    "kinematic_motion": {"body": "mandible", "pivot_m": [0, 0, 0], "axis": [1, 0, 0],
+                         "amplitude_rad": 0.2, "frequency_hz": 2.0}})");
+}
+
+class Compare : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("jawsim_compare_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  int jawsim(const std::string& args, std::string* err = nullptr) {
+    const fs::path e = dir_ / "stderr.txt";
+    const std::string cmd = std::string("'") + JAWSIM_BINARY + "' " + args + " >/dev/null 2>'" +
+                            e.string() + "' </dev/null";
+    const int status = std::system(cmd.c_str());
+    if (err) *err = read_file(e);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  }
+  fs::path write_scene(const json& j) {
+    const fs::path p = dir_ / "scene.json";
+    std::ofstream(p) << j.dump(2);
+    return p;
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(Compare, WritesCompareJsonAndCsvWithTheContractColumns) {
+  const Scene scene = parse_scene(sheet_scene().dump(), "sheet.json");
+  const CompareResult r = compare_scene(scene, {}, dir_ / "out");
+  ASSERT_FALSE(r.diverged());
+  ASSERT_EQ(r.t_s.size(), 11u);
+
+  const json j = json::parse(read_file(dir_ / "out" / "compare.json"));
+  EXPECT_EQ(j["status"], "ok");
+  EXPECT_EQ(j["frames"], 11);
+  EXPECT_EQ(j["per_frame"].size(), 11u);
+  for (const char* side : {"lattice", "bullet", "reference"}) {
+    for (const char* key : {"status", "method", "adaptive", "skin", "nodes", "springs", "anchors",
+                            "frames", "sim_time_s", "wall_time_s", "steps_accepted",
+                            "steps_rejected", "force_evals", "dt_min_s", "dt_max_s"}) {
+      EXPECT_TRUE(j[side].contains(key)) << side << "." << key;
+    }
+    EXPECT_EQ(j[side]["nodes"], 16) << side;
+    EXPECT_GT(j[side]["wall_time_s"].get<double>(), 0.0) << side;
+  }
+  EXPECT_EQ(j["lattice"]["skin"], "lattice");
+  EXPECT_EQ(j["lattice"]["method"], "rk4");
+  EXPECT_EQ(j["bullet"]["skin"], "bullet");
+  EXPECT_EQ(j["bullet"]["method"], "bullet_symplectic_euler");
+  EXPECT_EQ(j["bullet"]["steps_accepted"], 500);  // the scene's fixed 1 ms step
+  EXPECT_EQ(j["reference"]["adaptive"], true);
+  EXPECT_EQ(j["reference"]["rtol"], 1e-9);
+  EXPECT_EQ(j["rms_m"].get<double>(), r.lattice_bullet_total.rms_m);
+  EXPECT_EQ(j["max_m"].get<double>(), r.lattice_bullet_total.max_m);
+
+  std::istringstream csv(read_file(dir_ / "out" / "compare.csv"));
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line.rfind("t,rms_m,max_m", 0), 0u) << line;  // the contract's columns first
+  EXPECT_EQ(line,
+            "t,rms_m,max_m,lattice_ref_rms_m,lattice_ref_max_m,bullet_ref_rms_m,bullet_ref_max_m");
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    EXPECT_EQ(std::strtod(line.c_str(), nullptr), rows / 20.0) << line;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 11);
+
+  // Sensible numbers: identical at t = 0, apart afterwards, RMS <= max, and our RK4 at
+  // 1 ms far closer to the reference than Bullet's first-order scheme.
+  EXPECT_EQ(r.lattice_bullet[0].max_m, 0.0);
+  EXPECT_GT(r.lattice_bullet.back().rms_m, 0.0);
+  EXPECT_LE(r.lattice_bullet_total.rms_m, r.lattice_bullet_total.max_m);
+  EXPECT_LT(r.lattice_reference_total.max_m, 1e-7);
+  EXPECT_GT(r.bullet_reference_total.rms_m, 100.0 * r.lattice_reference_total.rms_m);
+  EXPECT_EQ(j["closer_to_reference"], "lattice");
+  // Lattice vs Bullet is Bullet's error, as far as the reference can tell.
+  EXPECT_NEAR(r.lattice_bullet_total.rms_m, r.bullet_reference_total.rms_m,
+              2.0 * r.lattice_reference_total.max_m);
+}
+
+// Bullet's distance to our RK4 is its first-order error: halving its step halves it.
+TEST_F(Compare, RmsDistanceShrinksAtFirstOrderAsTheBulletStepHalves) {
+  const Scene scene = parse_scene(sheet_scene().dump(), "sheet.json");
+  CompareOptions options;
+  options.reference = false;
+  std::vector<double> rms;
+  for (double h : {1e-3, 5e-4, 2.5e-4}) {
+    options.bullet_dt_s = h;
+    const CompareResult r = compare_scene(scene, options, dir_ / "out");
+    ASSERT_FALSE(r.diverged());
+    rms.push_back(r.lattice_bullet_total.rms_m);
+  }
+  for (std::size_t i = 1; i < rms.size(); ++i) {
+    EXPECT_NEAR(std::log2(rms[i - 1] / rms[i]), 1.0, 0.15) << "level " << i;
+  }
+  // The csv then has only the contract's columns.
+  std::istringstream csv(read_file(dir_ / "out" / "compare.csv"));
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header, "t,rms_m,max_m");
+}
+
+// An adaptive scene: Bullet steps at min(dt_max_s, 1 / omega_max) and the rule is named.
+TEST_F(Compare, AdaptiveScenesGiveBulletHalfItsStabilityLimit) {
+  json j = sheet_scene();
+  j["integrator"]["adaptive"] = true;
+  const Scene scene = parse_scene(j.dump(), "sheet.json");
+  const double omega = gershgorin_omega_max(*scene.skin);
+  EXPECT_DOUBLE_EQ(bullet_step_s(scene, {}), std::min(0.002, 1.0 / omega));
+  EXPECT_NE(bullet_step_rule(scene, {}).find("Gershgorin"), std::string::npos);
+  const Scene b = bullet_side(scene, {});
+  EXPECT_FALSE(b.integrator.adaptive);
+  EXPECT_EQ(b.skin_backend, SkinBackend::kBullet);
+}
+
+TEST_F(Compare, ASceneWithoutSkinIsRefusedAndNothingIsWritten) {
+  Scene scene;  // a rig-only scene has an empty skin
+  scene.file = "rig.json";
+  scene.skin = std::make_shared<const SkinModel>();
+  try {
+    compare_scene(scene, {}, dir_ / "out");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "rig.json: skin: compare needs a skin: the scene has none");
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
+TEST_F(Compare, CommandLineWritesTheFilesAndExits0) {
+  const fs::path scene = write_scene(sheet_scene());
+  std::string err;
+  ASSERT_EQ(jawsim("compare '" + scene.string() + "' --out '" + (dir_ / "cmp").string() +
+                       "' --duration 0.2",
+                   &err),
+            0)
+      << err;
+  EXPECT_TRUE(fs::exists(dir_ / "cmp" / "compare.json"));
+  EXPECT_TRUE(fs::exists(dir_ / "cmp" / "compare.csv"));
+  EXPECT_EQ(json::parse(read_file(dir_ / "cmp" / "compare.json"))["frames"], 5);
+}
+
+TEST_F(Compare, CommandLineRefusesSkinAndExits2) {
+  const fs::path scene = write_scene(sheet_scene());
+  std::string err;
+  EXPECT_EQ(jawsim("compare '" + scene.string() + "' --out '" + (dir_ / "cmp").string() +
+                       "' --skin bullet",
+                   &err),
+            2);
+  EXPECT_EQ(err, "jawsim: command line: --skin: compare runs both skins; drop --skin\n");
+  EXPECT_FALSE(fs::exists(dir_ / "cmp"));
+}
+
+// Bullet beyond its stability limit: the files are still written, status "diverged",
+// exit 3 (the contract's code for a diverged simulation).
+TEST_F(Compare, ADivergingBulletSideExits3WithTheFilesWritten) {
+  const fs::path scene = write_scene(sheet_scene());
+  const Scene s = parse_scene(sheet_scene().dump(), "sheet.json");
+  const double h = 2.5 / gershgorin_omega_max(*s.skin) * 2.0;  // far beyond 2 / omega
+  std::string err;
+  EXPECT_EQ(jawsim("compare '" + scene.string() + "' --out '" + (dir_ / "cmp").string() +
+                       "' --bullet-dt " + std::to_string(h),
+                   &err),
+            3)
+      << err;
+  const json j = json::parse(read_file(dir_ / "cmp" / "compare.json"));
+  EXPECT_EQ(j["status"], "diverged");
+  EXPECT_EQ(j["bullet"]["status"], "diverged");
+  EXPECT_EQ(j["lattice"]["status"], "ok");
+}
+
+// `run --skin bullet` writes the same files as our skin does.
+TEST_F(Compare, RunWithTheBulletSkinWritesSummaryAndTrace) {
+  json j = sheet_scene();
+  j["output"] = {{"trace", true}};
+  const fs::path scene = write_scene(j);
+  std::string err;
+  ASSERT_EQ(
+      jawsim("run '" + scene.string() + "' --out '" + (dir_ / "run").string() + "' --skin bullet",
+             &err),
+      0)
+      << err;
+  const json s = json::parse(read_file(dir_ / "run" / "summary.json"));
+  EXPECT_EQ(s["status"], "ok");
+  EXPECT_EQ(s["skin"], "bullet");
+  EXPECT_EQ(s["nodes"], 16);
+  EXPECT_EQ(s["frames"], 11);
+  EXPECT_EQ(s["steps_accepted"], 500);
+  EXPECT_EQ(s["force_evals"], 500);
+  std::istringstream trace(read_file(dir_ / "run" / "trace.csv"));
+  std::string line;
+  std::getline(trace, line);
+  EXPECT_EQ(line, "t,node,x,y,z");
+  int rows = 0;
+  while (std::getline(trace, line)) ++rows;
+  EXPECT_EQ(rows, 16 * 11);
+}
+
+TEST_F(Compare, RunWithTheBulletSkinRefusesAdaptiveAndExits2) {
+  json j = sheet_scene();
+  j["integrator"]["adaptive"] = true;
+  const fs::path scene = write_scene(j);
+  std::string err;
+  EXPECT_EQ(
+      jawsim("run '" + scene.string() + "' --out '" + (dir_ / "run").string() + "' --skin bullet",
+             &err),
+      2);
+  EXPECT_EQ(err, "jawsim: " + scene.string() +
+                     ": integrator.adaptive: the Bullet skin (skin 'bullet') steps at the fixed "
+                     "dt_s; Bullet's deformable solver has no step-size control: set "
+                     "\"adaptive\": false or run with --fixed\n");
+  EXPECT_FALSE(fs::exists(dir_ / "run"));
+}
+
+// The default face (eat.json) through its opening motion, made short for the test: the
+// coarse face mesh, the 38 deg gape opened from 0.05 s to 0.4 s instead of 0.3 s to
+// 1.0 s. Our RK4 (with the scene's sleeping) and the Bullet soft body (every node, the
+// same 0.5 ms step) agree to a stated RMS distance of 5 um at every frame and 0.1 mm at
+// any node, while the skin moves by centimetres. Measured: RMS 1.5-2.6 um per frame,
+// max 33 um, motion 26 mm RMS and 68 mm max at 0.4 s.
+TEST_F(Compare, DefaultFaceSkinsAgreeAfterTheOpeningMotion) {
+  const fs::path eat = fs::path(JAWSIM_SOURCE_ASSETS) / "scenes" / "eat.json";
+  json j = json::parse(read_file(eat));
+  j["duration_s"] = 0.4;
+  j["fps"] = 10;
+  j["jaw"]["motion"]["open_close"]["start_s"] = 0.05;
+  j["jaw"]["motion"]["open_close"]["open_s"] = 0.35;
+  j["skin"]["face"]["mesh"] = "../meshes/face_coarse.glb";
+  const Scene scene = parse_scene(j.dump(), eat.string());
+  CompareOptions options;
+  options.reference = false;
+  const CompareResult r = compare_scene(scene, options, dir_ / "face");
+  ASSERT_FALSE(r.diverged()) << r.bullet.result.outcome.reason;
+  ASSERT_EQ(r.t_s.size(), 5u);
+  EXPECT_EQ(r.bullet.scene.integrator.dt_s, scene.integrator.dt_s);
+  for (std::size_t k = 0; k < r.t_s.size(); ++k) {
+    EXPECT_LT(r.lattice_bullet[k].rms_m, 5e-6) << "t = " << r.t_s[k];
+    EXPECT_LT(r.lattice_bullet[k].max_m, 1e-4) << "t = " << r.t_s[k];
+  }
+  EXPECT_LT(r.lattice_bullet_total.rms_m, 5e-6);
+  // ... while the skin moved: the opened mouth has carried the chin down by centimetres.
+  EXPECT_GT(r.lattice_motion.back().max_m, 0.01);
+  EXPECT_GT(r.lattice_motion.back().rms_m, 1e-3);
+  const json c = json::parse(read_file(dir_ / "face" / "compare.json"));
+  EXPECT_EQ(c["bullet"]["status"], "ok");
+  EXPECT_EQ(c["lattice"]["sleeping"], true);
+  EXPECT_EQ(c["bullet"]["sleeping"], false);
+}
+
+}  // namespace
+}  // namespace jawsim

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Runs the lattice-core benchmarks (Google Benchmark) and prints the README table:
+# springs per second of the force loop and one step of each method, on sheets of about
+# 1k, 10k and 100k nodes, with the machine named. Build first (tools/test.sh builds it).
+# Usage: tools/run_benchmarks.sh [build-dir]
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="${1:-$root/build}"
+bench="$build/tools/bench/bench_skin"
+[ -x "$bench" ] || { echo "run_benchmarks: $bench not built (run tools/test.sh first)" >&2; exit 1; }
+json="$(mktemp)"
+trap 'rm -f "$json"' EXIT
+"$bench" --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
+  --benchmark_min_time=0.2 --benchmark_format=json > "$json"
+model="$(lscpu | sed -n 's/^Model name:[[:space:]]*//p' | head -1)"
+echo "Machine: $model, $(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg)"
+/usr/bin/python3 - "$json" <<'PY'
+import json, sys
+rows = [b for b in json.load(open(sys.argv[1]))["benchmarks"] if b.get("aggregate_name") == "median"]
+print("| benchmark | nodes | median time | throughput |")
+print("| --- | ---: | ---: | ---: |")
+for b in rows:
+    name = b["run_name"]
+    t = b["real_time"]; unit = b["time_unit"]
+    if "springs_per_s" in b:
+        thr = f'{b["springs_per_s"]/1e6:.0f} M springs/s ({b["ns_per_spring"]:.2f} ns/spring)'
+    elif "node_steps_per_s" in b:
+        thr = f'{b["node_steps_per_s"]/1e6:.1f} M node-steps/s ({b.get("label", "")})'
+    else:
+        thr = ""
+    print(f'| {name} | {int(b["nodes"])} | {t:.1f} {unit} | {thr} |')
+PY

@@ -1,0 +1,83 @@
+#!/usr/bin/env bash
+# Reruns the benchmark behind README's "Study" table: `jawsim study` on the default face
+# (assets/scenes/chew.json, 3095 nodes) and prints the table of its headline figures with
+# the machine named (lscpu model, cores). Extra arguments go to `jawsim study`
+# (e.g. --quick, --repeats 5, --duration 1.0).
+#
+#   tools/run_study.sh [OUT_DIR] [study options...]     # OUT_DIR default: study_out
+#
+# Needs a built jawsim (build/src/jawsim, or $JAWSIM), python3 (table) and, for the
+# charts, a Python with matplotlib (Debian: python3-matplotlib).
+set -euo pipefail
+
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+jawsim="${JAWSIM:-$here/build/src/jawsim}"
+out="${1:-study_out}"
+[[ $# -gt 0 ]] && shift
+if [[ ! -x "$jawsim" ]]; then
+  echo "run_study.sh: no jawsim binary at $jawsim (build first: cmake -S . -B build && cmake --build build -j2)" >&2
+  exit 1
+fi
+
+"$jawsim" study "$here/assets/scenes/chew.json" --out "$out" "$@"
+
+cpu="$(lscpu | sed -n 's/^Model name: *//p' | head -1)"
+cores="$(nproc)"
+python3 - "$out/study_summary.json" "$cpu" "$cores" <<'EOF'
+import json, sys
+
+summary_path, cpu, cores = sys.argv[1], sys.argv[2], sys.argv[3]
+s = json.load(open(summary_path))
+wp = s.get("work_precision", {})
+st = s.get("stability", {})
+sc = s.get("scaling", {})
+names = {"euler": "Euler", "midpoint": "midpoint", "rk4": "RK4", "bullet": "Bullet skin"}
+
+
+def fmt(v, unit="", digits=3):
+    return "n/a" if v is None else ("%.*g%s" % (digits, v, unit))
+
+
+print()
+print("Machine: %s, %s cores (load average at start %s). Scene: %s, %d nodes, "
+      "%.3g s simulated, study wall time %.0f s." % (
+          cpu, cores, s["machine"].get("load_average_at_start", "?"), s["scene"], s["nodes"],
+          wp.get("duration_s", 0), s.get("wall_time_s", 0)))
+print()
+for target in wp.get("at_equal_error", [])[:2]:
+    t = target["target_rms_mm"]
+    print("At %g mm RMS error:" % t)
+    print()
+    print("| method | wall time, s | curve | how | x fastest lattice method |")
+    print("| --- | --- | --- | --- | --- |")
+    for key in ["euler", "midpoint", "rk4", "bullet"]:
+        m = target["methods"].get(key)
+        if m is None:
+            continue
+        ratio = target.get("time_over_fastest_lattice_method", {}).get(key)
+        print("| %s | %s | %s | %s | %s |" % (names[key], fmt(m.get("wall_s")), m.get("curve"),
+                                            m.get("basis"), fmt(ratio)))
+    print()
+ref = wp.get("reference", {})
+print("Reference: RK4 h = %s ms; one more halving changes it by %s mm RMS." % (
+    fmt(1e3 * ref.get("dt_s", 0)), fmt(ref.get("change_rms_mm"))))
+omega = s.get("spectrum", {}).get("omega_max_rad_s")
+print()
+print("Stability (omega_max = %s rad/s, fixed time %s s):" % (fmt(omega, "", 5),
+                                                           fmt(st.get("duration_s"))))
+print()
+print("| method | measured failure step, ms | theory undamped, ms | theory with damping, ms |")
+print("| --- | --- | --- | --- |")
+for key in ["euler", "midpoint", "rk4"]:
+    l = st.get("limits", {}).get(key)
+    if l is None:
+        continue
+    ms = lambda v: fmt(None if v is None else 1e3 * v, "", 4)
+    print("| %s | %s | %s | %s |" % (names[key], ms(l.get("measured_failure_step_s")),
+                                     ms(l.get("theory_undamped_step_s")),
+                                     ms(l.get("theory_damped_step_s"))))
+print()
+if "exponent_common_step" in sc:
+    print("Scaling: cost ~ nodes^%.2f per step (common step), nodes^%.2f at each mesh's own "
+          "stable step." % (sc["exponent_common_step"], sc["exponent_own_step"]))
+EOF
