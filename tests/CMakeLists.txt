@@ -56,3 +56,8 @@ foreach(t test_study_spectrum test_study_stability test_study_work_precision)
   target_link_libraries(${t} PRIVATE jawsim_study)
 endforeach()
 add_dependencies(test_study jawsim)
+# The committed meshes are exactly what tools/gen_assets.py writes, and pass its checks.
+find_program(JAWSIM_PYTHON3 python3 REQUIRED)
+add_test(NAME Assets.GeneratorReproducesTheCommittedMeshes
+         COMMAND ${JAWSIM_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/check_assets.py)
+set_tests_properties(Assets.GeneratorReproducesTheCommittedMeshes PROPERTIES TIMEOUT 300)
