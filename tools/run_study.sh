@@ -44,19 +44,32 @@ print("Machine: %s, %s cores (load average at start %s). Scene: %s, %d nodes, "
           cpu, cores, s["machine"].get("load_average_at_start", "?"), s["scene"], s["nodes"],
           wp.get("duration_s", 0), s.get("wall_time_s", 0)))
 print()
-for target in wp.get("at_equal_error", [])[:2]:
+# The headline (0.1 mm) and a tight target (1e-4 mm) where the curves differ.
+for target in wp.get("at_equal_error", []):
     t = target["target_rms_mm"]
+    if t not in (0.1, 1e-4):
+        continue
     print("At %g mm RMS error:" % t)
     print()
-    print("| method | wall time, s | curve | how | x fastest lattice method |")
-    print("| --- | --- | --- | --- | --- |")
+    print("| method | wall time, s | x fastest (wall) | CPU time, s | x fastest (CPU) | "
+          "force evaluations | run | how |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for key in ["euler", "midpoint", "rk4", "bullet"]:
         m = target["methods"].get(key)
         if m is None:
             continue
         ratio = target.get("time_over_fastest_lattice_method", {}).get(key)
-        print("| %s | %s | %s | %s | %s |" % (names[key], fmt(m.get("wall_s")), m.get("curve"),
-                                            m.get("basis"), fmt(ratio)))
+        cpu_ratio = target.get("cpu_time_over_fastest_lattice_method", {}).get(key)
+        evals = m.get("force_evals")
+        evals = "n/a" if evals is None else ("%.0f" % evals + (" steps" if key == "bullet" else ""))
+        best = m.get(m.get("curve"), {}) if m.get("curve") in ("fixed", "adaptive") else {}
+        setting = best.get("setting")
+        run = m.get("curve", "none")
+        if setting is not None:
+            run += (" h %.3g ms" % (1e3 * setting)) if run == "fixed" else (" rtol %.0e" % setting)
+        print("| %s | %s | %s | %s | %s | %s | %s | %s |" % (
+            names[key], fmt(m.get("wall_s")), fmt(ratio), fmt(m.get("cpu_s")), fmt(cpu_ratio),
+            evals, run, m.get("basis")))
     print()
 ref = wp.get("reference", {})
 print("Reference: RK4 h = %s ms; one more halving changes it by %s mm RMS." % (
@@ -72,7 +85,7 @@ for key in ["euler", "midpoint", "rk4"]:
     l = st.get("limits", {}).get(key)
     if l is None:
         continue
-    ms = lambda v: fmt(None if v is None else 1e3 * v, "", 4)
+    ms = lambda v: "none" if v == 0 else fmt(None if v is None else 1e3 * v, "", 4)
     print("| %s | %s | %s | %s |" % (names[key], ms(l.get("measured_failure_step_s")),
                                      ms(l.get("theory_undamped_step_s")),
                                      ms(l.get("theory_damped_step_s"))))

@@ -33,7 +33,6 @@ using nlohmann::json;
 namespace {
 
 constexpr double kSqrt8 = 2.8284271247461903;  // RK4's limit h omega, undamped
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 /// Equal-error targets of the summary, mm RMS; the first is the headline.
 constexpr double kTargetsMm[] = {0.1, 1e-2, 1e-3, 1e-4, 1e-5};
 constexpr const char* kCurveNames[] = {"euler", "midpoint", "rk4", kBulletMethodName};
@@ -414,6 +413,20 @@ json work_precision_json(const WorkPrecisionStudy& wp, const Scene& base) {
   json targets = json::array();
   for (double t : kTargetsMm) targets.push_back(equal_error_json(wp.rows, t));
   j["at_equal_error"] = targets;
+  // What the CSV's fixed columns leave out: repeats, CPU time, steps, why a run failed.
+  json runs = json::array();
+  for (const WorkPrecisionRow& r : wp.rows) {
+    runs.push_back({{"method", r.method},
+                    {"adaptive", r.adaptive},
+                    {"setting", r.setting},
+                    {"status", r.status},
+                    {"repeats", r.repeats},
+                    {"wall_s", number(r.wall_s)},
+                    {"cpu_s", number(r.cpu_s)},
+                    {"steps", r.steps},
+                    {"reason", r.reason}});
+  }
+  j["runs"] = runs;
   json statuses = json::object();
   for (const WorkPrecisionRow& r : wp.rows) {
     if (!r.ok())
