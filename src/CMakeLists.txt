@@ -8,8 +8,10 @@ add_library(jawsim_core
   face_skin.cpp
   forces.cpp
   integrator.cpp
+  json_parse.cpp
   json_reader.cpp
   lattice_builders.cpp
+  mesh_checks.cpp
   node_incidence.cpp
   obj_writer.cpp
   output_dir.cpp
@@ -22,6 +24,7 @@ add_library(jawsim_core
   rig/jaw_scene.cpp
   rig/mass_properties.cpp
   rig/triangle_mesh.cpp
+  run_limits.cpp
   runner.cpp
   scene.cpp
   simulation.cpp

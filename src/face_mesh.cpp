@@ -1,6 +1,7 @@
 #include "jawsim/face_mesh.hpp"
 
 #include "jawsim/errors.hpp"
+#include "jawsim/mesh_checks.hpp"
 
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
@@ -216,9 +217,15 @@ void check_regions(const SurfaceMesh& m, const std::string& scene_file, const st
 SurfaceMesh load_face_mesh(const FaceMeshSource& src, const std::string& scene_file,
                            const std::string& key_path) {
   RawFace raw = read_with_assimp(src.mesh_file, scene_file, key_path);
+  // Degenerate triangles are checked as the file has them: welding drops the ones it
+  // collapses itself (seams), and the manifold check needs the welded surface.
+  const MeshOrigin origin{scene_file, key_path, src.mesh_file.string()};
+  check_finite_vertices(raw.mesh.vertices_W, origin);
+  check_triangles(raw.mesh.vertices_W, raw.mesh.triangles, origin);
   label(src, raw, scene_file, key_path);
   check_regions(raw.mesh, scene_file, key_path, src.mesh_file);
   weld_vertices(raw.mesh, src.weld_tolerance_m);
+  check_manifold(raw.mesh, origin);
   return std::move(raw.mesh);
 }
 

@@ -98,6 +98,7 @@ void Integrator::reset(const SkinState& initial) {
   h_proposed_ = config_.dt_s;
   err_previous_ = 1e-4;
   a0_valid_ = false;
+  clock_.start(config_.max_wall_s);
 }
 
 void Integrator::evaluate(const BodyMotion& bodies, double t, const Eigen::VectorXd& x,
@@ -287,6 +288,8 @@ AdvanceResult Integrator::step_adaptive(SkinState& state, const BodyMotion& bodi
       return diverged(state.t_s, -1, "step limit of %lld steps reached at t = %.9g s",
                       config_.max_steps, state.t_s);
     }
+    if (const StopReason stop = clock_.poll(); stop != StopReason::kNone)
+      return stop_result(stop, clock_, state.t_s);
     const double h_natural = std::min(h_proposed_, config_.dt_max_s);
     const double h = next_step_toward(state.t_s, t_end_s, h_natural);
     const bool lands = state.t_s + h >= t_end_s;
@@ -410,6 +413,8 @@ AdvanceResult Integrator::advance_to(SkinState& state, const BodyMotion& bodies,
       return diverged(state.t_s, -1, "step limit of %lld steps reached at t = %.9g s",
                       config_.max_steps, state.t_s);
     }
+    if (const StopReason stop = clock_.poll(); stop != StopReason::kNone)
+      return stop_result(stop, clock_, state.t_s);
     const AdvanceResult r = step_fixed(state, bodies, h);
     state.t_s = (k == static_cast<long long>(steps)) ? t_end_s : t0 + static_cast<double>(k) * h;
     if (!r.ok()) return r;
@@ -443,6 +448,10 @@ RelaxResult Integrator::relax(SkinState& state, const BodyMotion& bodies,
       break;
     }
     if (res.steps >= config.max_steps) break;
+    if (const StopReason stop = clock_.poll(); stop != StopReason::kNone) {
+      res.advance = stop_result(stop, clock_, t_frame);
+      break;
+    }
     // Pseudo-time runs on from the frame time; the bodies stay frozen.
     res.advance = config_.adaptive
                       ? step_adaptive(state, frozen, std::numeric_limits<double>::infinity())

@@ -1,6 +1,7 @@
 #include "jawsim/output_dir.hpp"
 
 #include "jawsim/errors.hpp"
+#include "jawsim/run_limits.hpp"
 
 #include <fcntl.h>
 #include <stdio.h>
@@ -56,6 +57,9 @@ StagedOutputDir::~StagedOutputDir() {
 }
 
 void StagedOutputDir::commit() {
+  // A signal that came after the last step (while rendering, encoding or charting)
+  // still abandons the run: the earlier result stays.
+  if (stop_signal() != 0) throw Interrupted(stop_signal());
   std::error_code ec;
   if (fs::exists(final_, ec)) {
     // Swap the two folders atomically, then delete what used to be the result.

@@ -175,6 +175,7 @@ nlohmann::json summary_json(const Scene& scene, const SimulationResult& r) {
   j["rtol"] = c.rtol;
   j["atol_m"] = c.atol_m;
   j["omega_max_gershgorin_rad_s"] = gershgorin_omega_max(m);
+  j["warnings"] = scene.warnings;
   if (!r.outcome.ok()) {
     j["reason"] = r.outcome.reason;
     j["diverged_at_s"] = r.outcome.t_s;

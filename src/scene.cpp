@@ -2,6 +2,7 @@
 
 #include "face_scene.hpp"
 #include "jawsim/lattice_builders.hpp"
+#include "json_parse.hpp"
 #include "json_reader.hpp"
 #include "rig/jaw_scene.hpp"
 
@@ -36,7 +37,7 @@ std::string str(double x) {
 IntegratorConfig read_integrator(const JsonReader& r) {
   r.expect_object({"method", "adaptive", "dt_s", "rtol", "atol_m", "dt_min_s", "dt_max_s", "safety",
                    "fac_min", "fac_max", "pi_beta", "divergence_radius_m", "max_steps",
-                   "sleeping"});
+                   "max_wall_s", "sleeping"});
   IntegratorConfig c;
   if (auto m = r.find("method")) {
     const std::string name = m->as_string();
@@ -56,6 +57,7 @@ IntegratorConfig read_integrator(const JsonReader& r) {
   c.pi_beta = r.number("pi_beta", c.pi_beta, Range::kNonNegative);
   c.divergence_radius_m = r.number("divergence_radius_m", 0.0, Range::kPositive);
   c.max_steps = r.integer("max_steps", 100000000, 1, 2000000000);
+  c.max_wall_s = r.number("max_wall_s", 0.0, Range::kPositive);  // absent: no limit
   if (auto z = r.find("sleeping")) {
     z->expect_object({"enabled", "speed_mps", "force_N", "anchor_motion_m"});
     ActivityConfig& a = c.activity;
@@ -319,6 +321,20 @@ void validate_frames(const JsonReader& root, const Scene& scene) {
   }
 }
 
+// trace.csv holds a row of about 80 bytes per node per frame: refuse a trace that
+// would fill a disk (1e9 rows is about 80 GB) before the run starts, not hours into it.
+constexpr double kMaxTraceRows = 1e9;
+
+std::string trace_too_large(const Scene& scene) {
+  if (!scene.output.trace || !scene.skin) return {};
+  const double rows = static_cast<double>(scene.skin->node_count()) * scene.frame_count();
+  if (rows <= kMaxTraceRows) return {};
+  return "a trace of " + std::to_string(scene.skin->node_count()) + " nodes x " +
+         std::to_string(scene.frame_count()) + " frames has " + str(rows) +
+         " rows (about " + str(rows * 80e-9) + " GB), more than the limit of " +
+         str(kMaxTraceRows);
+}
+
 }  // namespace
 
 const char* skin_backend_name(SkinBackend backend) {
@@ -330,16 +346,7 @@ int Scene::frame_count() const {
 }
 
 Scene parse_scene(const std::string& json_text, const std::string& file_label) {
-  nlohmann::json doc;
-  try {
-    doc = nlohmann::json::parse(json_text);
-  } catch (const nlohmann::json::parse_error& e) {
-    // e.what() reads "[json.exception.parse_error.101] parse error at line 3, column 5: ...".
-    std::string what = e.what();
-    const auto pos = what.find("] ");
-    throw InputError(file_label, "",
-                     "malformed JSON: " + (pos == std::string::npos ? what : what.substr(pos + 2)));
-  }
+  const nlohmann::json doc = parse_json_strict(json_text, file_label);
   Scene scene;
   scene.file = file_label;
   const JsonReader root(doc, "", scene.file);
@@ -359,7 +366,8 @@ Scene parse_scene(const std::string& json_text, const std::string& file_label) {
       root.at("kinematic_motion")
           .fail("cannot be combined with 'jaw' (the jaw rig moves the mandible)");
     }
-    scene.jaw = read_jaw(*j, std::filesystem::path(file_label).parent_path(), gravity);
+    scene.jaw =
+        read_jaw(*j, std::filesystem::path(file_label).parent_path(), gravity, scene.warnings);
   }
   SkinModel model;
   // A rig-only scene may omit the skin; without a jaw the skin is what runs.
@@ -378,6 +386,8 @@ Scene parse_scene(const std::string& json_text, const std::string& file_label) {
     scene.skin = std::make_shared<const SkinModel>(std::move(model));
   }
   scene.initial.t_s = 0.0;
+  if (const std::string big = trace_too_large(scene); !big.empty())
+    throw InputError(scene.file, "output.trace", big);
   return scene;
 }
 
@@ -386,6 +396,15 @@ Scene load_scene(const std::filesystem::path& file) {
   std::error_code ec;
   if (std::filesystem::is_directory(file, ec)) {
     throw InputError(label, "", "is a directory, not a scene file");
+  }
+  // Refused before reading: a scene file this large is a mistake (a mesh or trace
+  // passed as the scene), and reading it would cost its size several times over.
+  constexpr std::uintmax_t kMaxSceneBytes = 256u << 20;
+  if (const std::uintmax_t bytes = std::filesystem::file_size(file, ec);
+      !ec && bytes > kMaxSceneBytes) {
+    throw InputError(label, "",
+                     "the scene file has " + std::to_string(bytes >> 20) +
+                         " MiB, more than the limit of 256 MiB");
   }
   std::ifstream in(file, std::ios::binary);
   if (!in) throw InputError(label, "", "cannot open the scene file");
@@ -409,6 +428,7 @@ void apply_overrides(Scene& scene, const Overrides& o) {
   };
   positive(o.dt_s, "--dt");
   positive(o.duration_s, "--duration");
+  positive(o.max_wall_s, "--max-wall-s");
   non_negative(o.rtol, "--rtol");
   non_negative(o.atol_m, "--atol");
   if (o.fps && *o.fps <= 0) throw InputError(cl, "--fps", "must be an integer > 0");
@@ -418,6 +438,7 @@ void apply_overrides(Scene& scene, const Overrides& o) {
   if (o.adaptive) c.adaptive = *o.adaptive;
   if (o.rtol) c.rtol = *o.rtol;
   if (o.atol_m) c.atol_m = *o.atol_m;
+  if (o.max_wall_s) c.max_wall_s = *o.max_wall_s;
   if (o.skin) scene.skin_backend = *o.skin;
   if (o.duration_s) scene.duration_s = *o.duration_s;
   if (o.fps) scene.fps = *o.fps;
@@ -432,6 +453,9 @@ void apply_overrides(Scene& scene, const Overrides& o) {
   if (std::floor(scene.duration_s * scene.fps + 1e-9) + 1.0 > kMaxFrames) {
     throw InputError(cl, o.fps ? "--fps" : "--duration",
                      "duration * fps gives more than " + str(kMaxFrames) + " frames");
+  }
+  if (const std::string big = trace_too_large(scene); !big.empty()) {
+    throw InputError(cl, o.trace ? "--trace" : (o.fps ? "--fps" : "--duration"), big);
   }
 }
 

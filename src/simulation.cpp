@@ -1,5 +1,6 @@
 #include "jawsim/simulation.hpp"
 
+#include "jawsim/run_limits.hpp"
 #include "jawsim/skin_stepper.hpp"
 
 #include <algorithm>
@@ -55,8 +56,14 @@ SimulationResult simulate(const Scene& scene, FrameSink* sink) {
   if (rig) result.jaw.emplace();
   const int frames = scene.frame_count();
   AllBodyKinematics kinematics;
+  // Once per frame as well as inside the step loops: a rig-only scene has no steps.
+  RunClock clock(scene.integrator.max_wall_s);
   for (int k = 0; k < frames; ++k) {
     const double t_k = frame_time(scene, k);
+    if (const StopReason stop = clock.poll_now(); stop != StopReason::kNone) {
+      result.outcome = stop_result(stop, clock, state.t_s);
+      break;
+    }
     bodies->prepare(t_k);
     if (rig && !rig->healthy()) {
       result.outcome = AdvanceResult{RunStatus::kDiverged,
@@ -96,6 +103,8 @@ SimulationResult simulate(const Scene& scene, FrameSink* sink) {
     }
     result.sim_time_s = state.t_s;
   }
+  // A signal abandons the run: the caller's staged output is never committed.
+  if (result.outcome.status == RunStatus::kInterrupted) throw Interrupted(stop_signal());
   if (integrator) {
     result.stats = integrator->stats();
     result.scheme = integrator->scheme();

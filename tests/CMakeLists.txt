@@ -23,6 +23,9 @@ jawsim_add_test(test_cli test_cli.cpp)
 # Replaces global operator new to count allocations: a binary of its own.
 jawsim_add_test(test_no_allocation test_no_allocation.cpp)
 add_dependencies(test_cli jawsim)
+# Bad input, caps, signals and determinism through the binary (tests/cli_support.hpp).
+jawsim_add_test(test_robustness test_robustness.cpp)
+add_dependencies(test_robustness jawsim)
 # The jaw rig (Bullet behind src/rig/): limits, servos, contact, interpolation, scenes.
 jawsim_add_test(test_jaw_rig test_jaw_rig.cpp)
 jawsim_add_test(test_jaw_scene test_jaw_scene.cpp)

@@ -5,61 +5,19 @@
 
 #include <nlohmann/json.hpp>
 
-#include <sys/wait.h>
-#include <unistd.h>
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
+
+#include "cli_support.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
+using jawsim::testing::Outcome;
+using jawsim::testing::read_file;
 using nlohmann::json;
 
-struct Outcome {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-class Cli : public ::testing::Test {
+class Cli : public jawsim::testing::CliTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("jawsim_cli_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  Outcome jawsim(const std::string& args, const fs::path& cwd = {}) {
-    const fs::path o = dir_ / "stdout.txt", e = dir_ / "stderr.txt";
-    std::string cmd;
-    if (!cwd.empty()) cmd = "cd '" + cwd.string() + "' && ";
-    cmd += std::string("'") + JAWSIM_BINARY + "' " + args + " >'" + o.string() + "' 2>'" +
-           e.string() + "' </dev/null";
-    const int status = std::system(cmd.c_str());
-    Outcome r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    r.out = read_file(o);
-    r.err = read_file(e);
-    return r;
-  }
-
-  fs::path write_scene(const std::string& name, const json& j) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p) << j.dump(2);
-    return p;
-  }
-
   static json chain_scene() {
     return json::parse(R"({
       "duration_s": 0.5, "fps": 20,
@@ -70,20 +28,6 @@ class Cli : public ::testing::Test {
         "anchors": [{"node": 0, "body": "world", "point": [0, 0, 0], "ks": 100.0, "rest_m": 0.0}]}},
       "output": {"trace": true}})");
   }
-
-  static int lines(const std::string& s) {
-    return static_cast<int>(std::count(s.begin(), s.end(), '\n'));
-  }
-
-  // Staging folders left beside the output would be half-written results.
-  bool no_staging_left() const {
-    for (const auto& e : fs::directory_iterator(dir_)) {
-      if (e.path().filename().string().find(".staging-") != std::string::npos) return false;
-    }
-    return true;
-  }
-
-  fs::path dir_;
 };
 
 TEST_F(Cli, RunWritesTheContractSummaryAndTrace) {
@@ -215,7 +159,7 @@ TEST_F(Cli, OutputPathThatIsAFileIsRefused) {
 }
 
 TEST_F(Cli, BareJawsimRunsTheDefaultSceneIntoOut) {
-  const Outcome r = jawsim("", dir_);
+  const Outcome r = jawsim("", "", dir_);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json s = json::parse(read_file(dir_ / "out" / "summary.json"));
   EXPECT_EQ(s["status"], "ok");

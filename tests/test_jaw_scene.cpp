@@ -248,7 +248,7 @@ TEST(JawSceneErrors, EachValidationNamesKeyAndProblem) {
       {"/jaw/incisal_point_m", json::array({0, 1}),
        "s.json: jaw.incisal_point_m: expected an array of 3 numbers"},
       {"/jaw/joint/opening_deg", json::array({1}),
-       "s.json: jaw.joint.opening_deg: expected [lower, upper] (2 numbers)"},
+       "s.json: jaw.joint.opening_deg: expected [lower, upper] (2 numbers) or \"free\""},
       {"/jaw/joint/opening_deg", json::array({-2, 200}),
        "s.json: jaw.joint.opening_deg: must lie inside (-180, 180) deg, got [-2, 200]"},
       {"/jaw/joint/lateral_deg", json::array({-95, 5}),

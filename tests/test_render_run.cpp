@@ -7,17 +7,10 @@
 #include "jawsim/render/image.hpp"
 #include "jawsim/render/png_io.hpp"
 
-#include <gtest/gtest.h>
+#include "cli_support.hpp"
 
-#include <nlohmann/json.hpp>
-
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 
 namespace {
 
@@ -27,21 +20,9 @@ using nlohmann::json;
 
 const fs::path kAssets = JAWSIM_SOURCE_ASSETS;
 
-struct Outcome {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-json load_json(const fs::path& p) {
-  return json::parse(read_file(p));
-}
+using jawsim::testing::load_json;
+using jawsim::testing::Outcome;
+using jawsim::testing::read_file;
 
 // A bundled scene with its mesh paths made absolute, so it runs from anywhere.
 json bundled_scene(const char* name) {
@@ -75,30 +56,8 @@ int count_files(const fs::path& dir) {
   return n;
 }
 
-class RenderRun : public ::testing::Test {
+class RenderRun : public jawsim::testing::CliTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("jawsim_render_run_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  // Runs jawsim with `env` (e.g. "PATH=/x") before it.
-  Outcome jawsim(const std::string& args, const std::string& env = "") {
-    const fs::path o = dir_ / "stdout.txt", e = dir_ / "stderr.txt";
-    const std::string cmd = env + (env.empty() ? "" : " ") + "'" + JAWSIM_BINARY + "' " + args +
-                            " >'" + o.string() + "' 2>'" + e.string() + "' </dev/null";
-    const int status = std::system(cmd.c_str());
-    Outcome r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    r.out = read_file(o);
-    r.err = read_file(e);
-    return r;
-  }
-
   std::string run_args(const json& scene, const std::string& flags) {
     const fs::path p = dir_ / "scene.json";
     std::ofstream(p) << scene.dump(2);
@@ -106,8 +65,6 @@ class RenderRun : public ::testing::Test {
   }
 
   fs::path out() const { return dir_ / "out"; }
-
-  fs::path dir_;
 };
 
 TEST_F(RenderRun, FaceSceneWritesEveryKthFrameAndInitialFinal) {

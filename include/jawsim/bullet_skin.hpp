@@ -45,6 +45,7 @@ struct BulletSkinConfig {
   /// diverged, m. <= 0 selects the default max(1 m, 10 x the initial lattice radius).
   double divergence_radius_m = 0.0;
   long long max_steps = 100000000;  ///< steps in one run, > 0
+  double max_wall_s = 0.0;          ///< wall-clock budget in s, <= 0: none
   /// Absolute tolerance of Bullet's Krylov (conjugate residual) solve of the dampers,
   /// on the diagonally preconditioned residual (a velocity), m/s. A velocity error of
   /// at most this per step moves a node by at most h tol per step, T tol over a run of

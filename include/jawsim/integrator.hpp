@@ -14,6 +14,7 @@
 #include "jawsim/active_set.hpp"
 #include "jawsim/body.hpp"
 #include "jawsim/node_incidence.hpp"
+#include "jawsim/run_limits.hpp"
 #include "jawsim/skin_model.hpp"
 #include "jawsim/skin_state.hpp"
 #include "jawsim/workspace.hpp"
@@ -64,6 +65,9 @@ struct IntegratorConfig {
   /// diverged, m. <= 0 selects the default max(1 m, 10 x the initial lattice radius).
   double divergence_radius_m = 0.0;
   long long max_steps = 100000000;  ///< accepted + rejected steps in one run, > 0
+  /// Wall-clock budget of one run in s; <= 0 means none (run_limits.hpp). The clock
+  /// starts at reset().
+  double max_wall_s = 0.0;
   ActivityConfig activity;
 };
 
@@ -78,7 +82,8 @@ struct StepStats {
   long long node_steps_full = 0;  ///< nodes x accepted steps (what no sleeping would cost)
 };
 
-enum class RunStatus { kOk, kDiverged };
+/// kInterrupted: a signal stopped the run (jawsim/run_limits.hpp); nothing is committed.
+enum class RunStatus { kOk, kDiverged, kInterrupted };
 
 /// Outcome of advancing: kDiverged carries when, where and why.
 struct AdvanceResult {
@@ -157,6 +162,7 @@ class Integrator {
   bool a0_valid_ = false;  // ws_.a0 holds the acceleration at the current state
   Eigen::Vector3d centre_W_ = Eigen::Vector3d::Zero();
   double divergence_radius_m_ = 1.0;
+  RunClock clock_;
 };
 
 }  // namespace jawsim

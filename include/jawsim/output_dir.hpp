@@ -21,7 +21,8 @@ class StagedOutputDir {
   const std::filesystem::path& staging() const { return staging_; }
   const std::filesystem::path& final_dir() const { return final_; }
   /// Moves the staged folder into place: an atomic exchange with an existing folder
-  /// (renameat2 RENAME_EXCHANGE), then removal of the old contents.
+  /// (renameat2 RENAME_EXCHANGE), then removal of the old contents. Throws Interrupted
+  /// instead if a stop signal has arrived (run_limits.hpp).
   void commit();
 
  private:

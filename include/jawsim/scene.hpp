@@ -15,6 +15,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace jawsim {
 
@@ -60,6 +61,9 @@ struct Scene {
   SkinState initial;  ///< state at t = 0
   std::optional<SinusoidalMotionSpec> kinematic_motion;
   std::optional<JawRigSpec> jaw;  ///< the jaw rig in Bullet, when the scene has a "jaw"
+  /// Accepted but worth telling: "FILE: KEY: what" (the CLI prints them, summary.json
+  /// lists them).
+  std::vector<std::string> warnings;
   /// The two-layer face when the skin is `skin.face` (skin then points at face->model).
   std::shared_ptr<const FaceSkin> face;
   OutputConfig output;
@@ -87,6 +91,7 @@ struct Overrides {
   std::optional<SkinBackend> skin;
   std::optional<double> duration_s;
   std::optional<int> fps;
+  std::optional<double> max_wall_s;  ///< --max-wall-s: wall-clock budget of the run, s
   bool trace = false;
   bool render = false;     ///< --render
   bool video = false;      ///< --video (implies --render)

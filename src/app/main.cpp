@@ -3,10 +3,12 @@
 //   jawsim compare SCENE.json --out DIR
 //   jawsim study SCENE.json --out DIR
 //   jawsim                      (the bundled default scene into ./out)
-// Exit status: 0 finished, 2 invalid input, 3 diverged, 1 any other failure.
+// Exit status: 0 finished, 2 invalid input, 3 diverged, 1 any other failure,
+// 128 + N stopped by signal N (SIGINT 130, SIGTERM 143) with --out left as it was.
 
 #include "jawsim/compare.hpp"
 #include "jawsim/errors.hpp"
+#include "jawsim/run_limits.hpp"
 #include "jawsim/runner.hpp"
 #include "jawsim/scene.hpp"
 #include "jawsim/study.hpp"
@@ -14,6 +16,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -32,7 +35,7 @@ struct CommandLine {
   std::string out = "out";
   std::string method;
   std::string skin;
-  double dt = 0.0, rtol = 0.0, atol = 0.0, duration = 0.0, bullet_dt = 0.0;
+  double dt = 0.0, rtol = 0.0, atol = 0.0, duration = 0.0, bullet_dt = 0.0, max_wall = 0.0;
   int fps = 0;
   bool adaptive = false, fixed = false, trace = false, no_render = false;
   bool render = false, video = false;
@@ -53,6 +56,8 @@ void add_scene_options(CLI::App& cmd, CommandLine& cl, bool with_overrides) {
   cmd.add_option("--skin", cl.skin, "Skin backend: lattice or bullet");
   cmd.add_option("--duration", cl.duration, "Simulated duration, s");
   cmd.add_option("--fps", cl.fps, "Output frames per second");
+  cmd.add_option("--max-wall-s", cl.max_wall,
+                 "Stop the run (status diverged, exit 3) after this much wall time, s");
   cmd.add_flag("--trace", cl.trace, "Write trace.csv");
   auto* no_render = cmd.add_flag("--no-render", cl.no_render, "Do not render frames");
   cmd.add_flag("--render", cl.render, "Render frames/frame_%05d.png and initial_final.png")
@@ -85,6 +90,7 @@ jawsim::Overrides to_overrides(const CLI::App& cmd, const CommandLine& cl) {
   if (cmd.count("--atol") > 0) o.atol_m = cl.atol;
   if (cmd.count("--duration") > 0) o.duration_s = cl.duration;
   if (cmd.count("--fps") > 0) o.fps = cl.fps;
+  if (cmd.count("--max-wall-s") > 0) o.max_wall_s = cl.max_wall;
   if (cl.adaptive) o.adaptive = true;
   if (cl.fixed) o.adaptive = false;
   o.trace = cl.trace;
@@ -92,6 +98,19 @@ jawsim::Overrides to_overrides(const CLI::App& cmd, const CommandLine& cl) {
   o.render = cl.render;
   o.video = cl.video;
   return o;
+}
+
+const char* signal_name(int signal_number) {
+  switch (signal_number) {
+    case SIGINT: return "SIGINT";
+    case SIGTERM: return "SIGTERM";
+    default: return "signal";
+  }
+}
+
+void print_warnings(const jawsim::Scene& scene) {
+  for (const std::string& w : scene.warnings)
+    std::fprintf(stderr, "jawsim: warning: %s\n", w.c_str());
 }
 
 void print_notes(const jawsim::RenderReport& render) {
@@ -199,6 +218,7 @@ int compare_command(const CLI::App& cmd, const CommandLine& cl) {
     throw jawsim::InputError("command line", "--skin", "compare runs both skins; drop --skin");
   }
   jawsim::Scene scene = jawsim::load_scene(cl.scene);
+  print_warnings(scene);
   jawsim::apply_overrides(scene, overrides);
   jawsim::CompareOptions options;
   if (cmd.count("--bullet-dt") > 0) options.bullet_dt_s = cl.bullet_dt;
@@ -207,9 +227,11 @@ int compare_command(const CLI::App& cmd, const CommandLine& cl) {
   return r.diverged() ? kExitDiverged : kExitOk;
 }
 
+
 int run_command(const std::string& scene_file, const std::string& out,
                 const jawsim::Overrides& overrides) {
   jawsim::Scene scene = jawsim::load_scene(scene_file);
+  print_warnings(scene);
   jawsim::apply_overrides(scene, overrides);
   jawsim::RenderReport render;
   const jawsim::SimulationResult r = jawsim::run_scene(scene, out, &render);
@@ -253,6 +275,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "jawsim: command line: %s\n", e.what());
     return kExitInvalidInput;
   }
+  jawsim::install_stop_signal_handlers();
   try {
     if (run->parsed()) return run_command(cl.scene, cl.out, to_overrides(*run, cl));
     if (compare->parsed()) return compare_command(*compare, cl);
@@ -261,6 +284,11 @@ int main(int argc, char** argv) {
   } catch (const jawsim::InputError& e) {
     std::fprintf(stderr, "jawsim: %s\n", e.what());
     return kExitInvalidInput;
+  } catch (const jawsim::Interrupted& e) {
+    // The staged output was removed on the way out; --out holds what it held before.
+    std::fprintf(stderr, "jawsim: %s: stopped, nothing written to %s\n",
+                 signal_name(e.signal_number()), cl.out.c_str());
+    return 128 + e.signal_number();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "jawsim: error: %s\n", e.what());
     return kExitFailure;

@@ -163,10 +163,21 @@ std::shared_ptr<const JawGeometry> read_meshes(const JsonReader& jaw,
 
 // --- joint ----------------------------------------------------------------
 
+// [lower, upper], or "free" for an unlimited axis. Bullet reads lower > upper as free;
+// written as numbers that is far more often a slip than intent, so it is refused.
 AxisLimit read_limit(const JsonReader& r, int axis) {
-  if (!r.json().is_array() || r.json().size() != 2) r.fail("expected [lower, upper] (2 numbers)");
+  if (r.json().is_string()) {
+    if (r.as_string() != "free") r.fail("expected [lower, upper] or \"free\"");
+    return AxisLimit{1.0, -1.0};  // lower > upper: Bullet's free axis
+  }
+  if (!r.json().is_array() || r.json().size() != 2)
+    r.fail("expected [lower, upper] (2 numbers) or \"free\"");
   const double unit = jaw_axis_unit_to_si(axis);
   AxisLimit l{r.element(0).as_number() * unit, r.element(1).as_number() * unit};
+  if (l.lower > l.upper) {
+    r.fail("lower " + str(l.lower / unit) + " is above upper " + str(l.upper / unit) +
+           " (write \"free\" for an unlimited axis)");
+  }
   const double bound = axis == kLateralRotation ? 90.0 : 180.0;
   if (is_rotation_axis(axis) &&
       (std::abs(l.lower) >= bound * kDeg || std::abs(l.upper) >= bound * kDeg)) {
@@ -393,6 +404,39 @@ void check_servo_speeds(const JsonReader& jaw, const JawRigSpec& spec) {
   }
 }
 
+// A motion that asks for more than a limit allows is not refused: the joint's stop
+// holds the jaw at the limit (Bullet clamps it, and so does the render's target pose).
+// The user is told, per axis, how far the motion goes and where the joint stops it.
+void warn_motion_beyond_limits(const JsonReader& jaw, const JawRigSpec& spec,
+                               std::vector<std::string>& warnings) {
+  if (!jaw.has("motion")) return;
+  const JawTrajectory trajectory(spec.motion);
+  const double end = trajectory.end_s();
+  const int samples = 1 + static_cast<int>(std::ceil(end / 1e-3));  // every 1 ms
+  for (int a = 0; a < kJawAxisCount; ++a) {
+    const AxisLimit& lim = spec.joint.limits[a];
+    if (lim.free()) continue;
+    double lo = 0.0, hi = 0.0;
+    for (int k = 0; k <= samples; ++k) {
+      const double q = trajectory.target(end * k / samples).get(a);
+      lo = k == 0 ? q : std::min(lo, q);
+      hi = k == 0 ? q : std::max(hi, q);
+    }
+    const double unit = jaw_axis_unit_to_si(a);
+    const double tol = 1e-9 * unit;
+    if (lo >= lim.lower - tol && hi <= lim.upper + tol) continue;
+    const bool above = hi > lim.upper + tol;
+    const double reach = above ? hi : lo, stop = above ? lim.upper : lim.lower;
+    const std::string key = jaw_axis_key(a);
+    const std::string u = key.substr(key.rfind('_') + 1);
+    warnings.push_back(jaw.file() + ": " + jaw.child_path("motion") + ": " +
+                       key.substr(0, key.rfind('_')) + " reaches " + str(reach / unit) + " " + u +
+                       ", beyond jaw.joint." + key + " [" + str(lim.lower / unit) + ", " +
+                       str(lim.upper / unit) + "]: the joint stops it at " + str(stop / unit) +
+                       " " + u);
+  }
+}
+
 Vec3 most_anterior_vertex(const std::vector<TriangleMesh>& teeth) {
   Vec3 best(0.0, 0.0, -std::numeric_limits<double>::infinity());
   for (const TriangleMesh& t : teeth) {
@@ -406,7 +450,7 @@ Vec3 most_anterior_vertex(const std::vector<TriangleMesh>& teeth) {
 }  // namespace
 
 JawRigSpec read_jaw(const JsonReader& r, const std::filesystem::path& scene_dir,
-                    const Vec3& gravity_W) {
+                    const Vec3& gravity_W, std::vector<std::string>& warnings) {
   r.expect_object({"meshes", "mass_kg", "incisal_point_m", "joint", "servo", "motion", "bullet"});
   JawRigSpec spec;
   spec.gravity_W = gravity_W;
@@ -426,6 +470,7 @@ JawRigSpec read_jaw(const JsonReader& r, const std::filesystem::path& scene_dir,
       r.vec3("incisal_point_m", most_anterior_vertex(spec.geometry->lower_teeth));
   if (auto m = r.find("motion")) read_motion(*m, spec);
   check_servo_speeds(r, spec);
+  warn_motion_beyond_limits(r, spec, warnings);
   return spec;
 }
 

@@ -1,6 +1,7 @@
 #include "jawsim/triangle_mesh.hpp"
 
 #include "jawsim/errors.hpp"
+#include "jawsim/mesh_checks.hpp"
 
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
@@ -84,6 +85,19 @@ std::vector<TriangleMesh> load_mesh_objects(const std::filesystem::path& mesh_fi
   std::vector<TriangleMesh> objects;
   collect_objects(*scene, *scene->mRootNode, aiMatrix4x4(), objects);
   if (objects.empty()) throw InputError(scene_file, key_path, shown + " has no triangles");
+  // Bones and teeth become convex hulls and render meshes: slivers do no harm there,
+  // but a non-finite vertex would, and a triangle must name existing vertices.
+  const MeshOrigin origin{scene_file, key_path, mesh_file.string()};
+  for (const TriangleMesh& object : objects) {
+    check_finite_vertices(object.vertices, origin);
+    const int n = static_cast<int>(object.vertices.size());
+    for (const auto& t : object.triangles) {
+      for (int v : t) {
+        if (v < 0 || v >= n)
+          throw InputError(scene_file, key_path, shown + ": a triangle names a missing vertex");
+      }
+    }
+  }
   return objects;
 }
 

@@ -72,6 +72,7 @@ BulletSkinConfig bullet_skin_config(const IntegratorConfig& config) {
   c.dt_s = config.dt_s;
   c.divergence_radius_m = config.divergence_radius_m;
   c.max_steps = config.max_steps;
+  c.max_wall_s = config.max_wall_s;
   return c;
 }
 
@@ -100,6 +101,7 @@ struct BulletSkin::Impl {
 
   StepStats stats;
   long long elastic_at_reset = 0;
+  RunClock clock;  // signal and wall-time stops, started at reset()
   AllBodyKinematics bodies_now{};
   Eigen::VectorXd force;  // net forces for rest mode's convergence test, N
   Vec3 centre_W = Vec3::Zero();
@@ -221,6 +223,7 @@ void BulletSkin::reset(const SkinState& initial) {
   m.body->getCollisionShape()->setMargin(m.divergence_radius_m);
   m.stats = StepStats{};
   m.elastic_at_reset = m.lattice_force.elastic_evaluations();
+  m.clock.start(m.config.max_wall_s);
   m.write_state(initial);
 }
 
@@ -239,6 +242,10 @@ AdvanceResult BulletSkin::advance_to(SkinState& state, const BodyMotion& bodies,
     if (m.stats.steps_accepted >= m.config.max_steps) {
       r = diverged(state.t_s, -1, "step limit of %lld steps reached at t = %.9g s",
                    m.config.max_steps, state.t_s);
+      break;
+    }
+    if (const StopReason stop = m.clock.poll(); stop != StopReason::kNone) {
+      r = stop_result(stop, m.clock, state.t_s);
       break;
     }
     m.step(bodies, state.t_s, h);
@@ -279,6 +286,10 @@ RelaxResult BulletSkin::relax(SkinState& state, const BodyMotion& bodies,
     if (m.stats.steps_accepted >= m.config.max_steps) {
       res.advance = diverged(state.t_s, -1, "step limit of %lld steps reached at t = %.9g s",
                              m.config.max_steps, state.t_s);
+      break;
+    }
+    if (const StopReason stop = m.clock.poll(); stop != StopReason::kNone) {
+      res.advance = stop_result(stop, m.clock, t_frame);
       break;
     }
     // Pseudo-time runs on from the frame time; the bodies stay frozen.
