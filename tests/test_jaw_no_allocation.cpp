@@ -7,25 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
+#include "allocation_counter.hpp"
 
 namespace jawsim {
 namespace {
@@ -39,12 +21,12 @@ TEST(JawRig, KinematicsAllocatesNothing) {
   rig.prepare(0.1);
   AllBodyKinematics k;
   double sum = 0.0;
-  const long before = g_allocations.load();
+  const long before = jawsim::testing::allocations();
   for (double t = rig.time_s() - 1.0 / 30.0; t <= rig.time_s(); t += 1e-5) {
     rig.kinematics(t, k);
     sum += k[static_cast<int>(BodyId::kMandible)].v_WBo.norm();
   }
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(jawsim::testing::allocations() - before, 0);
   EXPECT_GT(sum, 0.0);  // the mandible was moving
 }
 

@@ -5,25 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
+#include "allocation_counter.hpp"
 
 namespace jawsim {
 namespace {
@@ -55,12 +37,12 @@ TEST(Workspace, SteppingAllocatesNothing) {
       SkinState st = s;
       integ.reset(st);
       ASSERT_TRUE(integ.advance_to(st, motion, 0.01).ok());  // warm up
-      const long before = g_allocations.load();
+      const long before = jawsim::testing::allocations();
       const AdvanceResult r = integ.advance_to(st, motion, 0.05);
       RelaxConfig rc;
       rc.max_steps = 2000;
       const RelaxResult rr = integ.relax(st, motion, rc);
-      const long after = g_allocations.load();
+      const long after = jawsim::testing::allocations();
       ASSERT_TRUE(r.ok());
       ASSERT_TRUE(rr.advance.ok()) << rr.advance.reason;  // a divergence report may allocate
       EXPECT_GT(rr.steps, 0);

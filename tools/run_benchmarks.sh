@@ -29,4 +29,12 @@ for b in rows:
     else:
         thr = ""
     print(f'| {name} | {int(b["nodes"])} | {t:.1f} {unit} | {thr} |')
+# add_spring_forces against the plain scalar loop of shared/reference/numerics.md, same
+# run, same machine: the ratio holds where absolute figures move with the machine's load.
+rate = {b["run_name"]: b["springs_per_s"] for b in rows if "springs_per_s" in b}
+for name, ours in rate.items():
+    if name.startswith("BM_SpringForces/"):
+        plain = rate.get(name.replace("BM_SpringForces", "BM_PlainScalarSpringLoop"))
+        if plain:
+            print(f'{name}: {ours/1e6:.0f} M springs/s, {ours/plain:.2f} x the plain scalar loop ({plain/1e6:.0f} M/s)')
 PY

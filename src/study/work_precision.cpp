@@ -80,7 +80,10 @@ class Sweeper {
       const WorkPrecisionRow row = measure(name, false, h, variant);
       record(row);
       if (row.status == kStatusUnavailable) break;
-      if (row.steps > 0) seconds_per_step = row.wall_s / static_cast<double>(row.steps);
+      // Only a run that finished predicts the next one: a diverging Bullet run's Krylov
+      // solves take ever more iterations, so its cost per step says nothing of a stable one
+      // (a loaded machine once skipped every stable Bullet step on that evidence).
+      if (row.steps > 0 && row.ok()) seconds_per_step = row.wall_s / static_cast<double>(row.steps);
       const long long next =
           std::max(n + 1, std::llround(static_cast<double>(n) * config_.step_ratio));
       if (automatic && row.ok()) {

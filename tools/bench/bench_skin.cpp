@@ -57,6 +57,43 @@ void BM_SpringForces(benchmark::State& st) {
       springs * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
+// The yardstick of shared/reference/numerics.md: a plain scalar loop over the same
+// springs (Hookean force plus dashpot, scatter to both nodes), written out here so that
+// add_spring_forces can be compared with it in one run on one machine.
+void plain_scalar_spring_loop(const SkinModel& m, const double* x, const double* v, double* f) {
+  for (const Spring& s : m.springs) {
+    double l[3], w[3];
+    for (int d = 0; d < 3; ++d) {
+      l[d] = x[3 * s.a + d] - x[3 * s.b + d];
+      w[d] = v[3 * s.a + d] - v[3 * s.b + d];
+    }
+    const double len = std::sqrt(l[0] * l[0] + l[1] * l[1] + l[2] * l[2]);
+    if (!(len > 0.0)) continue;
+    const double along = (l[0] * w[0] + l[1] * w[1] + l[2] * w[2]) / len;
+    const double c = -(s.ks * (len - s.rest_m) + s.kd * along) / len;
+    for (int d = 0; d < 3; ++d) {
+      f[3 * s.a + d] += c * l[d];
+      f[3 * s.b + d] -= c * l[d];
+    }
+  }
+}
+
+void BM_PlainScalarSpringLoop(benchmark::State& st) {
+  const Sheet sheet(static_cast<int>(st.range(0)));
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(sheet.state.x_W.size());
+  for (auto _ : st) {
+    plain_scalar_spring_loop(sheet.model, sheet.state.x_W.data(), sheet.state.v_W.data(), f.data());
+    benchmark::DoNotOptimize(f.data());
+    benchmark::ClobberMemory();
+  }
+  const double springs = sheet.model.spring_count();
+  st.counters["nodes"] = sheet.model.node_count();
+  st.counters["springs_per_s"] =
+      benchmark::Counter(springs, benchmark::Counter::kIsIterationInvariantRate);
+  st.counters["ns_per_spring"] = benchmark::Counter(
+      springs * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
 void BM_NetForces(benchmark::State& st) {
   const Sheet sheet(static_cast<int>(st.range(0)));
   Eigen::VectorXd f(sheet.state.x_W.size());
@@ -96,10 +133,13 @@ void BM_Step(benchmark::State& st) {
 }
 
 BENCHMARK(BM_SpringForces)->Arg(1024)->Arg(10000)->Arg(100489)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_NetForces)->Arg(1024)->Arg(10000)->Arg(100489)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_Step)
-    ->ArgsProduct({{1024, 10000, 100489}, {0, 1, 2}})
+BENCHMARK(BM_PlainScalarSpringLoop)
+    ->Arg(1024)
+    ->Arg(10000)
+    ->Arg(100489)
     ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_NetForces)->Arg(1024)->Arg(10000)->Arg(100489)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Step)->ArgsProduct({{1024, 10000, 100489}, {0, 1, 2}})->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
