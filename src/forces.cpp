@@ -32,76 +32,73 @@ inline void spring_force(double lx, double ly, double lz, double wx, double wy, 
   }
 }
 
-}  // namespace
-
+// One spring's force added to f at both of its nodes.
 #if defined(__SSE2__)
-// The loop is bound by loads and stores, not arithmetic: per spring it reads two nodes'
-// positions and velocities (12 doubles), the spring (5 words) and updates two forces
-// (6 loads, 6 stores), about 23 loads for 2 load ports. With SSE2 a node's (x, y) is one
-// 128-bit load and z a 64-bit one, so positions and velocities take 8 loads and each
-// force update 2 + 2. The arithmetic is the scalar spring_force's, operation for
-// operation in the same order (no FMA), so the results are bitwise the same.
-void add_spring_forces(const SkinModel& model, const double* x, const double* v, double* f) {
-  const Spring* springs = model.springs.data();
-  const std::size_t count = model.springs.size();
-  for (std::size_t k = 0; k < count; ++k) {
-    const Spring& s = springs[k];
-    const double* xa = x + 3 * s.a;
-    const double* xb = x + 3 * s.b;
-    const double* va = v + 3 * s.a;
-    const double* vb = v + 3 * s.b;
-    const __m128d l_xy = _mm_sub_pd(_mm_loadu_pd(xa), _mm_loadu_pd(xb));
-    const __m128d l_z = _mm_sub_sd(_mm_load_sd(xa + 2), _mm_load_sd(xb + 2));
-    const __m128d w_xy = _mm_sub_pd(_mm_loadu_pd(va), _mm_loadu_pd(vb));
-    const __m128d w_z = _mm_sub_sd(_mm_load_sd(va + 2), _mm_load_sd(vb + 2));
-    const __m128d ll = _mm_mul_pd(l_xy, l_xy);
-    const double len2 = _mm_cvtsd_f64(ll) + _mm_cvtsd_f64(_mm_unpackhi_pd(ll, ll)) +
-                        _mm_cvtsd_f64(_mm_mul_sd(l_z, l_z));
-    double c = 0.0;  // f_a = c l; zero-length springs get no force (spring_force above)
-    if (len2 > 0.0) {
-      const double len = std::sqrt(len2);
-      const double inv_len = 1.0 / len;
-      const __m128d lw = _mm_mul_pd(l_xy, w_xy);
-      const double along = (_mm_cvtsd_f64(lw) + _mm_cvtsd_f64(_mm_unpackhi_pd(lw, lw)) +
-                            _mm_cvtsd_f64(_mm_mul_sd(l_z, w_z))) *
-                           inv_len;
-      c = -(s.ks * (len - s.rest_m) + s.kd * along) * inv_len;
-    }
-    const __m128d cc = _mm_set1_pd(c);
-    const __m128d f_xy = _mm_mul_pd(cc, l_xy);
-    const __m128d f_z = _mm_mul_sd(cc, l_z);
-    double* fa = f + 3 * s.a;
-    double* fb = f + 3 * s.b;
-    _mm_storeu_pd(fa, _mm_add_pd(_mm_loadu_pd(fa), f_xy));
-    _mm_store_sd(fa + 2, _mm_add_sd(_mm_load_sd(fa + 2), f_z));
-    _mm_storeu_pd(fb, _mm_sub_pd(_mm_loadu_pd(fb), f_xy));
-    _mm_store_sd(fb + 2, _mm_sub_sd(_mm_load_sd(fb + 2), f_z));
+// The spring loop is bound by loads and stores, not arithmetic: per spring it reads two
+// nodes' positions and velocities (12 doubles), the spring (5 words) and updates two
+// forces (6 loads, 6 stores), about 23 loads for 2 load ports. With SSE2 a node's (x, y)
+// is one 128-bit load and z a 64-bit one, so positions and velocities take 8 loads and
+// each force update 2 + 2. The arithmetic is spring_force's, operation for operation in
+// the same order (no FMA), so the results are bitwise those of the scalar branch.
+inline void add_spring(const Spring& s, const double* x, const double* v, double* f) {
+  const double* xa = x + 3 * s.a;
+  const double* xb = x + 3 * s.b;
+  const double* va = v + 3 * s.a;
+  const double* vb = v + 3 * s.b;
+  const __m128d l_xy = _mm_sub_pd(_mm_loadu_pd(xa), _mm_loadu_pd(xb));
+  const __m128d l_z = _mm_sub_sd(_mm_load_sd(xa + 2), _mm_load_sd(xb + 2));
+  const __m128d w_xy = _mm_sub_pd(_mm_loadu_pd(va), _mm_loadu_pd(vb));
+  const __m128d w_z = _mm_sub_sd(_mm_load_sd(va + 2), _mm_load_sd(vb + 2));
+  const __m128d ll = _mm_mul_pd(l_xy, l_xy);
+  const double len2 = _mm_cvtsd_f64(ll) + _mm_cvtsd_f64(_mm_unpackhi_pd(ll, ll)) +
+                      _mm_cvtsd_f64(_mm_mul_sd(l_z, l_z));
+  double c = 0.0;  // f_a = c l; a zero-length spring gets no force (spring_force)
+  if (len2 > 0.0) {
+    const double len = std::sqrt(len2);
+    const double inv_len = 1.0 / len;
+    const __m128d lw = _mm_mul_pd(l_xy, w_xy);
+    const double along = (_mm_cvtsd_f64(lw) + _mm_cvtsd_f64(_mm_unpackhi_pd(lw, lw)) +
+                          _mm_cvtsd_f64(_mm_mul_sd(l_z, w_z))) *
+                         inv_len;
+    c = -(s.ks * (len - s.rest_m) + s.kd * along) * inv_len;
   }
+  const __m128d cc = _mm_set1_pd(c);
+  const __m128d f_xy = _mm_mul_pd(cc, l_xy);
+  const __m128d f_z = _mm_mul_sd(cc, l_z);
+  double* fa = f + 3 * s.a;
+  double* fb = f + 3 * s.b;
+  _mm_storeu_pd(fa, _mm_add_pd(_mm_loadu_pd(fa), f_xy));
+  _mm_store_sd(fa + 2, _mm_add_sd(_mm_load_sd(fa + 2), f_z));
+  _mm_storeu_pd(fb, _mm_sub_pd(_mm_loadu_pd(fb), f_xy));
+  _mm_store_sd(fb + 2, _mm_sub_sd(_mm_load_sd(fb + 2), f_z));
 }
 #else
+inline void add_spring(const Spring& s, const double* x, const double* v, double* f) {
+  const double* xa = x + 3 * s.a;
+  const double* xb = x + 3 * s.b;
+  const double* va = v + 3 * s.a;
+  const double* vb = v + 3 * s.b;
+  double fx, fy, fz;
+  spring_force(xa[0] - xb[0], xa[1] - xb[1], xa[2] - xb[2], va[0] - vb[0], va[1] - vb[1],
+               va[2] - vb[2], s.rest_m, s.ks, s.kd, fx, fy, fz);
+  double* fa = f + 3 * s.a;
+  double* fb = f + 3 * s.b;
+  fa[0] += fx;
+  fa[1] += fy;
+  fa[2] += fz;
+  fb[0] -= fx;
+  fb[1] -= fy;
+  fb[2] -= fz;
+}
+#endif
+
+}  // namespace
+
 void add_spring_forces(const SkinModel& model, const double* x, const double* v, double* f) {
   const Spring* springs = model.springs.data();
   const std::size_t count = model.springs.size();
-  for (std::size_t k = 0; k < count; ++k) {
-    const Spring& s = springs[k];
-    const double* xa = x + 3 * s.a;
-    const double* xb = x + 3 * s.b;
-    const double* va = v + 3 * s.a;
-    const double* vb = v + 3 * s.b;
-    double fx, fy, fz;
-    spring_force(xa[0] - xb[0], xa[1] - xb[1], xa[2] - xb[2], va[0] - vb[0], va[1] - vb[1],
-                 va[2] - vb[2], s.rest_m, s.ks, s.kd, fx, fy, fz);
-    double* fa = f + 3 * s.a;
-    double* fb = f + 3 * s.b;
-    fa[0] += fx;
-    fa[1] += fy;
-    fa[2] += fz;
-    fb[0] -= fx;
-    fb[1] -= fy;
-    fb[2] -= fz;
-  }
+  for (std::size_t k = 0; k < count; ++k) add_spring(springs[k], x, v, f);
 }
-#endif
 
 void add_anchor_forces(const SkinModel& model, const AllBodyKinematics& bodies, const double* x,
                        const double* v, double* f) {

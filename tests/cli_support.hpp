@@ -36,6 +36,18 @@ inline nlohmann::json load_json(const fs::path& p) {
   return nlohmann::json::parse(read_file(p));
 }
 
+/// The contract's two-node chain for 0.5 s at 20 fps, traced: fast enough for any CLI test.
+inline nlohmann::json chain_scene() {
+  return nlohmann::json::parse(R"({
+    "duration_s": 0.5, "fps": 20,
+    "integrator": {"method": "rk4", "dt_s": 0.001},
+    "skin": {"lattice": {
+      "nodes": [{"x": [0.1, 0, 0], "mass_kg": 1.0}, {"x": [0.2, 0, 0], "mass_kg": 0.5}],
+      "springs": [{"a": 0, "b": 1, "ks": 100.0, "rest_m": 0.05}],
+      "anchors": [{"node": 0, "body": "world", "point": [0, 0, 0], "ks": 100.0, "rest_m": 0.0}]}},
+    "output": {"trace": true}})");
+}
+
 /// A fixture with an empty scratch folder named for the test, removed afterwards.
 class CliTest : public ::testing::Test {
  protected:

@@ -16,19 +16,9 @@ using jawsim::testing::Outcome;
 using jawsim::testing::read_file;
 using nlohmann::json;
 
-class Cli : public jawsim::testing::CliTest {
- protected:
-  static json chain_scene() {
-    return json::parse(R"({
-      "duration_s": 0.5, "fps": 20,
-      "integrator": {"method": "rk4", "dt_s": 0.001},
-      "skin": {"lattice": {
-        "nodes": [{"x": [0.1, 0, 0], "mass_kg": 1.0}, {"x": [0.2, 0, 0], "mass_kg": 0.5}],
-        "springs": [{"a": 0, "b": 1, "ks": 100.0, "rest_m": 0.05}],
-        "anchors": [{"node": 0, "body": "world", "point": [0, 0, 0], "ks": 100.0, "rest_m": 0.0}]}},
-      "output": {"trace": true}})");
-  }
-};
+using jawsim::testing::chain_scene;
+
+class Cli : public jawsim::testing::CliTest {};
 
 TEST_F(Cli, RunWritesTheContractSummaryAndTrace) {
   const fs::path scene = write_scene("chain.json", chain_scene());

@@ -34,16 +34,7 @@ using nlohmann::json;
 
 const fs::path kAssets = JAWSIM_SOURCE_ASSETS;
 
-json chain_scene() {
-  return json::parse(R"({
-    "duration_s": 0.5, "fps": 20,
-    "integrator": {"method": "rk4", "dt_s": 0.001},
-    "skin": {"lattice": {
-      "nodes": [{"x": [0.1, 0, 0], "mass_kg": 1.0}, {"x": [0.2, 0, 0], "mass_kg": 0.5}],
-      "springs": [{"a": 0, "b": 1, "ks": 100.0, "rest_m": 0.05}],
-      "anchors": [{"node": 0, "body": "world", "point": [0, 0, 0], "ks": 100.0}]}},
-    "output": {"trace": true}})");
-}
+using jawsim::testing::chain_scene;
 
 // A 3 x 3 vertex sheet, 1 cm apart in z = 0: eight triangles, the bottom row the lower
 // face (parting plane y = 9 mm).

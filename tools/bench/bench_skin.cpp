@@ -40,11 +40,14 @@ struct Sheet {
   SkinState state;
 };
 
-void BM_SpringForces(benchmark::State& st) {
+using SpringLoop = void (*)(const SkinModel&, const double*, const double*, double*);
+
+// Times one pass of `loop` over a sheet's springs: springs per second and ns per spring.
+void time_spring_loop(benchmark::State& st, SpringLoop loop) {
   const Sheet sheet(static_cast<int>(st.range(0)));
   Eigen::VectorXd f = Eigen::VectorXd::Zero(sheet.state.x_W.size());
   for (auto _ : st) {
-    add_spring_forces(sheet.model, sheet.state.x_W.data(), sheet.state.v_W.data(), f.data());
+    loop(sheet.model, sheet.state.x_W.data(), sheet.state.v_W.data(), f.data());
     benchmark::DoNotOptimize(f.data());
     benchmark::ClobberMemory();
   }
@@ -78,20 +81,12 @@ void plain_scalar_spring_loop(const SkinModel& m, const double* x, const double*
   }
 }
 
+void BM_SpringForces(benchmark::State& st) {
+  time_spring_loop(st, add_spring_forces);
+}
+
 void BM_PlainScalarSpringLoop(benchmark::State& st) {
-  const Sheet sheet(static_cast<int>(st.range(0)));
-  Eigen::VectorXd f = Eigen::VectorXd::Zero(sheet.state.x_W.size());
-  for (auto _ : st) {
-    plain_scalar_spring_loop(sheet.model, sheet.state.x_W.data(), sheet.state.v_W.data(), f.data());
-    benchmark::DoNotOptimize(f.data());
-    benchmark::ClobberMemory();
-  }
-  const double springs = sheet.model.spring_count();
-  st.counters["nodes"] = sheet.model.node_count();
-  st.counters["springs_per_s"] =
-      benchmark::Counter(springs, benchmark::Counter::kIsIterationInvariantRate);
-  st.counters["ns_per_spring"] = benchmark::Counter(
-      springs * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  time_spring_loop(st, plain_scalar_spring_loop);
 }
 
 void BM_NetForces(benchmark::State& st) {
