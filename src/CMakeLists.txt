@@ -1,5 +1,6 @@
 add_library(jawsim_core
   active_set.cpp
+  blend_frames.cpp
   body.cpp
   compare.cpp
   errors.cpp

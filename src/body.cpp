@@ -1,5 +1,7 @@
 #include "jawsim/body.hpp"
 
+#include "jawsim/blend_frames.hpp"
+
 #include <cmath>
 
 namespace jawsim {
@@ -10,7 +12,12 @@ const char* body_name(BodyId body) {
     case BodyId::kSkull: return "skull";
     case BodyId::kMandible: return "mandible";
   }
-  return "?";
+  static const char* const kBlendNames[] = {"blend_1_of_8", "blend_2_of_8", "blend_3_of_8",
+                                            "blend_4_of_8", "blend_5_of_8", "blend_6_of_8",
+                                            "blend_7_of_8"};
+  static_assert(sizeof(kBlendNames) / sizeof(kBlendNames[0]) == kBlendSteps - 1);
+  const int k = blend_level(body);
+  return k > 0 && k < kBlendSteps ? kBlendNames[k - 1] : "?";
 }
 
 std::optional<BodyId> body_from_name(std::string_view name) {
@@ -20,7 +27,12 @@ std::optional<BodyId> body_from_name(std::string_view name) {
   return std::nullopt;
 }
 
-void StaticBodies::kinematics(double /*t_s*/, AllBodyKinematics& out) const {
+void BodyMotion::kinematics(double t_s, AllBodyKinematics& out) const {
+  rigid_kinematics(t_s, out);
+  complete_blend_frames(out, blend_pivot_S());
+}
+
+void StaticBodies::rigid_kinematics(double /*t_s*/, AllBodyKinematics& out) const {
   out.fill(BodyKinematics{});
 }
 
@@ -28,7 +40,7 @@ SinusoidalMotion::SinusoidalMotion(const SinusoidalMotionSpec& spec) : spec_(spe
   spec_.axis_W.normalize();
 }
 
-void SinusoidalMotion::kinematics(double t_s, AllBodyKinematics& out) const {
+void SinusoidalMotion::rigid_kinematics(double t_s, AllBodyKinematics& out) const {
   out.fill(BodyKinematics{});
   const double omega = 2.0 * M_PI * spec_.frequency_hz;
   const double s = std::sin(omega * t_s + spec_.phase_rad) - std::sin(spec_.phase_rad);
@@ -44,7 +56,8 @@ void SinusoidalMotion::kinematics(double t_s, AllBodyKinematics& out) const {
   k.v_WBo = k.w_WB.cross(-(R_WB * spec_.pivot_W)) + spec_.translation_W * (omega * c);
 }
 
-FrozenMotion::FrozenMotion(const BodyMotion& source, double t_frozen_s) {
+FrozenMotion::FrozenMotion(const BodyMotion& source, double t_frozen_s)
+    : pivot_S_(source.blend_pivot_S()) {
   source.kinematics(t_frozen_s, frozen_);
   for (BodyKinematics& k : frozen_) {
     k.w_WB.setZero();
@@ -52,7 +65,7 @@ FrozenMotion::FrozenMotion(const BodyMotion& source, double t_frozen_s) {
   }
 }
 
-void FrozenMotion::kinematics(double /*t_s*/, AllBodyKinematics& out) const {
+void FrozenMotion::rigid_kinematics(double /*t_s*/, AllBodyKinematics& out) const {
   out = frozen_;
 }
 

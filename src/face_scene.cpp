@@ -60,6 +60,15 @@ FaceSkinParams read_params(const JsonReader& r, const Vec3& gravity) {
   p.anchor_ks = r.number("anchor_ks", p.anchor_ks, Range::kPositive);
   p.anchor_kd = r.number("anchor_kd", p.anchor_kd, Range::kNonNegative);
   p.blend_width_m = r.number("blend_width_m", p.blend_width_m, Range::kPositive);
+  if (auto path = r.find("blend_path")) {
+    const std::string name = path->as_string();
+    if (name == "arc")
+      p.blend_path = BlendPath::kArc;
+    else if (name == "chord")
+      p.blend_path = BlendPath::kChord;
+    else
+      path->fail("unknown blend path '" + name + "' (expected arc or chord)");
+  }
   p.lip_seal_ks = r.number("lip_seal_ks", p.lip_seal_ks, Range::kNonNegative);
   p.lip_seal_max_gap_m = r.number("lip_seal_max_gap_m", p.lip_seal_max_gap_m, Range::kPositive);
   p.node_damping = r.number("node_damping", p.node_damping, Range::kNonNegative);
@@ -72,8 +81,8 @@ FaceSkinParams read_params(const JsonReader& r, const Vec3& gravity) {
 FaceSkin read_face(const JsonReader& r, const fs::path& scene_dir, const Vec3& gravity) {
   r.expect_object({"mesh", "regions", "regions_file", "parting_plane", "weld_tolerance_m",
                    "thickness_m", "density_kg_m3", "edge_ks", "edge_kd", "bend_ks", "bend_kd",
-                   "anchor_ks", "anchor_kd", "blend_width_m", "lip_seal_ks", "lip_seal_max_gap_m",
-                   "node_damping"});
+                   "anchor_ks", "anchor_kd", "blend_width_m", "blend_path", "lip_seal_ks",
+                   "lip_seal_max_gap_m", "node_damping"});
   const FaceMeshSource src = read_source(r, scene_dir);
   const FaceSkinParams params = read_params(r, gravity);
   const std::string where = r.has("mesh") ? r.child_path("mesh") : r.path();

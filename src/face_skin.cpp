@@ -1,5 +1,7 @@
 #include "jawsim/face_skin.hpp"
 
+#include "jawsim/blend_frames.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -99,18 +101,27 @@ int add_flap_springs(const SurfaceMesh& mesh, const FaceSkinParams& p, FaceSkin&
   return count;
 }
 
-// Ties outer node i to inner point j, shared between the bodies by j's blend weight.
+// Ties outer node i to inner point j, carried by the blend frame of j's weight w
+// (blend_frames.hpp). Frames exist at w_k = k / K; with u = w K = k + f the anchor is
+// split between frames k and k + 1 with stiffness (1 - f) ks and f ks, so the point
+// follows the jaw's arc up to the sagitta of one interval. K = 1 would be the plain
+// skull/mandible split, whose chord cuts inside the opened jaw.
 void add_anchor_pair(FaceSkin& skin, int i, int j, const FaceSkinParams& p) {
-  const double w = skin.mandible_weight[j];
+  // kChord: the two end frames only (skull and mandible), the chord of the whole motion.
+  const int steps = p.blend_path == BlendPath::kArc ? kBlendSteps : 1;
+  const double u = std::clamp(skin.mandible_weight[j], 0.0, 1.0) * steps;
+  const int k = std::min(static_cast<int>(std::floor(u)), steps - 1);
+  const double f = u - k;
+  const int stride = kBlendSteps / steps;  // blend level of frame k
   const double rest = (skin.initial.x(i) - skin.inner_W[j]).norm();
   constexpr double kNegligible = 1e-9;
-  if (w > kNegligible) {
-    skin.model.anchors.push_back(
-        Anchor{i, BodyId::kMandible, skin.inner_W[j], rest, w * p.anchor_ks, w * p.anchor_kd});
+  if (1.0 - f > kNegligible) {
+    skin.model.anchors.push_back(Anchor{i, blend_body(k * stride), skin.inner_W[j], rest,
+                                        (1.0 - f) * p.anchor_ks, (1.0 - f) * p.anchor_kd});
   }
-  if (1.0 - w > kNegligible) {
-    skin.model.anchors.push_back(Anchor{i, BodyId::kSkull, skin.inner_W[j], rest,
-                                        (1.0 - w) * p.anchor_ks, (1.0 - w) * p.anchor_kd});
+  if (f > kNegligible) {
+    skin.model.anchors.push_back(Anchor{i, blend_body((k + 1) * stride), skin.inner_W[j], rest,
+                                        f * p.anchor_ks, f * p.anchor_kd});
   }
 }
 
@@ -168,6 +179,7 @@ FaceSkin build_face_skin(const SurfaceMesh& mesh, const FaceSkinParams& p) {
   FaceSkin skin;
   const int n = mesh.vertex_count();
   skin.triangles = mesh.triangles;
+  skin.blend_path = p.blend_path;
   skin.initial.x_W.resize(3 * n);
   skin.initial.v_W = Eigen::VectorXd::Zero(3 * n);
   for (int i = 0; i < n; ++i) skin.initial.x(i) = mesh.vertices_W[i];

@@ -59,6 +59,15 @@ std::vector<TriangleMesh> moved(std::vector<TriangleMesh> meshes, const Iso3& X)
 // pose is X_WB(t) = X_SM(t) X_SM(0)^-1. Moving the mandible and lower teeth to X_SM(0)
 // once here makes X_WB(t) the map the renderer needs (and the one the inner layer of
 // the skin follows), whether or not the motion starts closed.
+// The pivot the scene's BodyMotion gives its blend frames (BodyMotion::blend_pivot_S),
+// without building the motion: the jaw's hinge, the kinematic motion's pivot, else the
+// origin.
+Vec3 blend_pivot_S(const Scene& scene) {
+  if (scene.jaw) return scene.jaw->joint.origin_S;
+  if (scene.kinematic_motion) return scene.kinematic_motion->pivot_W;
+  return Vec3::Zero();
+}
+
 render::FaceBones face_bones(const Scene& scene) {
   render::FaceBones bones;
   if (!scene.jaw || !scene.jaw->geometry) return bones;
@@ -259,8 +268,9 @@ std::unique_ptr<RenderSink> RenderSink::make(const Scene& scene, const fs::path&
   auto impl = std::make_unique<Impl>(scene, dir, report);
   const render::FaceRenderOptions opt = render_options(scene.output);
   if (scene.face) {
-    impl->face = std::make_unique<render::FaceRenderer>(face_bones(scene),
-                                                        render::skin_geometry(*scene.face), opt);
+    render::FaceSkinGeometry skin = render::skin_geometry(*scene.face);
+    skin.blend_pivot_S = blend_pivot_S(scene);
+    impl->face = std::make_unique<render::FaceRenderer>(face_bones(scene), std::move(skin), opt);
   } else {
     render::FaceBones bones = face_bones(scene);
     const Eigen::AlignedBox3d box_W = jaw_sweep_box(scene, bones);

@@ -443,6 +443,7 @@ void apply_overrides(Scene& scene, const Overrides& o) {
   if (o.duration_s) scene.duration_s = *o.duration_s;
   if (o.fps) scene.fps = *o.fps;
   if (o.trace) scene.output.trace = true;
+  if (o.no_sleep) c.activity.enabled = false;
   if (o.render || o.video) scene.output.render = true;
   if (o.video) scene.output.video = true;
   if (o.no_render) scene.output.render = scene.output.video = false;

@@ -18,6 +18,10 @@ jawsim_add_test(test_rest_mode test_rest_mode.cpp)
 jawsim_add_test(test_face_skin test_face_skin.cpp)
 jawsim_add_test(test_active_set test_active_set.cpp)
 jawsim_add_test(test_face_scene test_face_scene.cpp)
+# Blend frames between skull and mandible; the open mouth: skin covers teeth and jaw at
+# full gape (issue 5).
+jawsim_add_test(test_blend_frames test_blend_frames.cpp)
+jawsim_add_test(test_face_open_mouth test_face_open_mouth.cpp)
 jawsim_add_test(test_scene test_scene.cpp)
 jawsim_add_test(test_cli test_cli.cpp)
 # Replaces global operator new to count allocations: a binary of its own.

@@ -355,8 +355,8 @@ TEST(BulletSkinScene, SleepingIsRefusedByName) {
   j["integrator"]["sleeping"] = {{"enabled", true}};
   EXPECT_EQ(simulate_error(j),
             "osc.json: integrator.sleeping: the Bullet skin (skin 'bullet') integrates every "
-            "node; Bullet's deformable solver cannot let single nodes sleep: remove \"sleeping\" "
-            "or set its \"enabled\" to false");
+            "node; Bullet's deformable solver cannot let single nodes sleep: remove \"sleeping\", "
+            "set its \"enabled\" to false or run with --no-sleep");
 }
 
 TEST(BulletSkinScene, TheLatticeBackendIsNotChecked) {

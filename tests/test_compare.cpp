@@ -14,6 +14,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -264,12 +265,81 @@ TEST_F(Compare, RunWithTheBulletSkinRefusesAdaptiveAndExits2) {
   EXPECT_FALSE(fs::exists(dir_ / "run"));
 }
 
-// The default face (eat.json) through its opening motion, made short for the test: the
-// coarse face mesh, the 38 deg gape opened from 0.05 s to 0.4 s instead of 0.3 s to
+// --no-sleep reaches the integrator's config and touches nothing else.
+TEST_F(Compare, NoSleepOverrideTurnsSleepingOff) {
+  json j = sheet_scene();
+  j["integrator"]["sleeping"] = {{"enabled", true}, {"speed_mps", 2e-4}};
+  Scene scene = parse_scene(j.dump(), "sheet.json");
+  ASSERT_TRUE(scene.integrator.activity.enabled);
+  const IntegratorConfig before = scene.integrator;
+  Overrides o;
+  apply_overrides(scene, o);
+  EXPECT_TRUE(scene.integrator.activity.enabled);  // not given: the scene's
+  o.no_sleep = true;
+  apply_overrides(scene, o);
+  EXPECT_FALSE(scene.integrator.activity.enabled);
+  EXPECT_EQ(scene.integrator.activity.sleep_speed_mps, 2e-4);
+  EXPECT_EQ(scene.integrator.dt_s, before.dt_s);
+  EXPECT_EQ(scene.integrator.method, before.method);
+  // On a scene that does not sleep it changes nothing.
+  Scene plain = parse_scene(sheet_scene().dump(), "sheet.json");
+  apply_overrides(plain, o);
+  EXPECT_FALSE(plain.integrator.activity.enabled);
+}
+
+// eat.json sleeps its skin, which the Bullet skin cannot express: `run --skin bullet`
+// exits 2 naming the key and the flag; with --no-sleep it runs (exit 0) and the summary
+// says so. A short --duration keeps it cheap (3095 nodes).
+TEST_F(Compare, RunWithTheBulletSkinOnAFaceSceneNeedsNoSleep) {
+  const std::string eat = (fs::path(JAWSIM_SOURCE_ASSETS) / "scenes" / "eat.json").string();
+  const std::string out = (dir_ / "run").string();
+  std::string err;
+  EXPECT_EQ(jawsim("run '" + eat + "' --out '" + out + "' --skin bullet --duration 0.05", &err), 2);
+  EXPECT_EQ(err, "jawsim: " + eat +
+                     ": integrator.sleeping: the Bullet skin (skin 'bullet') integrates every "
+                     "node; Bullet's deformable solver cannot let single nodes sleep: remove "
+                     "\"sleeping\", set its \"enabled\" to false or run with --no-sleep\n");
+  EXPECT_FALSE(fs::exists(out));
+  ASSERT_EQ(jawsim("run '" + eat + "' --out '" + out +
+                       "' --skin bullet --no-sleep --duration 0.05 --fps 20",
+                   &err),
+            0)
+      << err;
+  const json s = json::parse(read_file(dir_ / "run" / "summary.json"));
+  EXPECT_EQ(s["status"], "ok");
+  EXPECT_EQ(s["skin"], "bullet");
+  EXPECT_EQ(s["sleeping"], false);
+  EXPECT_EQ(s["nodes"], 3095);
+  EXPECT_EQ(s["frames"], 2);
+}
+
+// compare --no-sleep: the lattice side integrates every node too.
+TEST_F(Compare, CompareWithNoSleepRunsTheLatticeSideAwake) {
+  json j = sheet_scene();
+  j["integrator"]["sleeping"] = {{"enabled", true}};
+  const fs::path scene = write_scene(j);
+  const std::string out = (dir_ / "cmp").string();
+  std::string err;
+  ASSERT_EQ(jawsim("compare '" + scene.string() + "' --out '" + out + "' --duration 0.1", &err), 0)
+      << err;
+  EXPECT_EQ(json::parse(read_file(dir_ / "cmp" / "compare.json"))["lattice"]["sleeping"], true);
+  ASSERT_EQ(jawsim("compare '" + scene.string() + "' --out '" + out + "' --duration 0.1 --no-sleep",
+                   &err),
+            0)
+      << err;
+  const json c = json::parse(read_file(dir_ / "cmp" / "compare.json"));
+  EXPECT_EQ(c["lattice"]["sleeping"], false);
+  EXPECT_EQ(c["bullet"]["sleeping"], false);
+}
+
+// The default face (eat.json's face.glb, 3095 nodes) through its opening motion, made
+// short for the test: the 38 deg gape opened from 0.05 s to 0.4 s instead of 0.3 s to
 // 1.0 s. Our RK4 (with the scene's sleeping) and the Bullet soft body (every node, the
-// same 0.5 ms step) agree to a stated RMS distance of 5 um at every frame and 0.1 mm at
-// any node, while the skin moves by centimetres. Measured: RMS 1.5-2.6 um per frame,
-// max 33 um, motion 26 mm RMS and 68 mm max at 0.4 s.
+// same 0.5 ms step) agree to a stated RMS distance of 5 um at every frame and overall,
+// and 25 um at any node, while the skin moves by centimetres. The bounds come from the
+// measurements, with a margin of 2 to 4 for other machines and loads: here RMS 1.2 to
+// 2.4 um per frame, max 7.4 um (motion 27 mm RMS at 0.4 s); the whole eat.json run
+// (`jawsim compare`, 3 s) RMS 1.34 um, max 5.9 um. About 7 s in Release.
 TEST_F(Compare, DefaultFaceSkinsAgreeAfterTheOpeningMotion) {
   const fs::path eat = fs::path(JAWSIM_SOURCE_ASSETS) / "scenes" / "eat.json";
   json j = json::parse(read_file(eat));
@@ -277,8 +347,8 @@ TEST_F(Compare, DefaultFaceSkinsAgreeAfterTheOpeningMotion) {
   j["fps"] = 10;
   j["jaw"]["motion"]["open_close"]["start_s"] = 0.05;
   j["jaw"]["motion"]["open_close"]["open_s"] = 0.35;
-  j["skin"]["face"]["mesh"] = "../meshes/face_coarse.glb";
   const Scene scene = parse_scene(j.dump(), eat.string());
+  ASSERT_EQ(scene.face->model.node_count(), 3095);  // the default face, not a coarse one
   CompareOptions options;
   options.reference = false;
   const CompareResult r = compare_scene(scene, options, dir_ / "face");
@@ -286,10 +356,16 @@ TEST_F(Compare, DefaultFaceSkinsAgreeAfterTheOpeningMotion) {
   ASSERT_EQ(r.t_s.size(), 5u);
   EXPECT_EQ(r.bullet.scene.integrator.dt_s, scene.integrator.dt_s);
   for (std::size_t k = 0; k < r.t_s.size(); ++k) {
+    std::printf(
+        "t = %.2f s: lattice vs Bullet RMS %.3g um, max %.3g um; motion RMS %.3g mm, max %.3g "
+        "mm\n",
+        r.t_s[k], r.lattice_bullet[k].rms_m * 1e6, r.lattice_bullet[k].max_m * 1e6,
+        r.lattice_motion[k].rms_m * 1e3, r.lattice_motion[k].max_m * 1e3);
     EXPECT_LT(r.lattice_bullet[k].rms_m, 5e-6) << "t = " << r.t_s[k];
-    EXPECT_LT(r.lattice_bullet[k].max_m, 1e-4) << "t = " << r.t_s[k];
+    EXPECT_LT(r.lattice_bullet[k].max_m, 25e-6) << "t = " << r.t_s[k];
   }
   EXPECT_LT(r.lattice_bullet_total.rms_m, 5e-6);
+  EXPECT_LT(r.lattice_bullet_total.max_m, 25e-6);
   // ... while the skin moved: the opened mouth has carried the chin down by centimetres.
   EXPECT_GT(r.lattice_motion.back().max_m, 0.01);
   EXPECT_GT(r.lattice_motion.back().rms_m, 1e-3);

@@ -2,6 +2,7 @@
 // rest and the linear static sag, an opening jaw (anchors, inversion, strain, the gap
 // spanned), closed lips while chewing, the sleeping-skin bound, and seam welding.
 
+#include "jawsim/blend_frames.hpp"
 #include "jawsim/face_mesh.hpp"
 #include "jawsim/forces.hpp"
 #include "jawsim/simulation.hpp"
@@ -161,12 +162,12 @@ TEST(FaceScene, OpeningKeepsNodesNearAnchorsWithoutInversionOrTearing) {
   const Opened& o = open_quasi_statically();
   const FaceSkin& face = *o.scene.face;
   const SkinState& s0 = o.scene.initial;
-  // Each node stays within 15 mm of where its blend of the two inner pieces puts it
-  // (the chin moves about 35 mm).
+  // Each node stays within 15 mm of where the blend frame of its weight carries it (the
+  // fraction w of the rotation about the hinge; the chin moves about 35 mm).
   double worst_anchor = 0.0;
   for (int i = 0; i < face.model.node_count(); ++i) {
     const double w = face.mandible_weight[i];
-    const Vec3 target = w * (o.X_WM * s0.x(i)) + (1.0 - w) * s0.x(i);
+    const Vec3 target = blend_pose(o.X_WM, w, Vec3::Zero()) * s0.x(i);
     worst_anchor = std::max(worst_anchor, (o.state.x(i) - target).norm());
   }
   EXPECT_LT(worst_anchor, 15e-3);

@@ -16,13 +16,19 @@ using Iso3 = Eigen::Isometry3d;
 
 /// The bodies an anchor may name. `kWorld` never moves; `kSkull` is static in the
 /// head frame but named separately so a future moving head needs no scene change;
-/// `kMandible` moves with the jaw.
+/// `kMandible` moves with the jaw. Values from 3 on are the blend frames between skull
+/// and mandible (blend_frames.hpp), which only the face skin's inner layer uses.
 enum class BodyId : int { kWorld = 0, kSkull = 1, kMandible = 2 };
-inline constexpr int kBodyCount = 3;
+/// Intervals between the skull (blend weight 0) and the mandible (1): kBlendSteps - 1
+/// blend frames lie between them (blend_frames.hpp).
+inline constexpr int kBlendSteps = 8;
+inline constexpr int kBodyCount = 3 + (kBlendSteps - 1);
 
-/// Scene-file name of a body ("world", "skull", "mandible").
+/// Scene-file name of a body ("world", "skull", "mandible"; "blend_K_of_8" for blend
+/// frame K, which scene files cannot name).
 const char* body_name(BodyId body);
-/// Inverse of body_name; empty for an unknown name.
+/// Inverse of body_name for the scene-file bodies (world, skull, mandible); empty
+/// otherwise.
 std::optional<BodyId> body_from_name(std::string_view name);
 
 /// Pose and velocity of one body B in the world frame W at one instant.
@@ -47,19 +53,30 @@ using AllBodyKinematics = std::array<BodyKinematics, kBodyCount>;
 /// (X_WB(0) = identity), so a point given in world coordinates at t = 0 (an anchor's
 /// `point`) is also its body-frame coordinate. A rig whose solver uses another body
 /// frame (Bullet's centre of mass) reports X_WB(t) = X_WS(t) X_WS(0)^-1.
+///
+/// An implementation gives world, skull and mandible (rigid_kinematics); kinematics()
+/// derives the blend frames from those two about blend_pivot_S(), so every motion
+/// provides them the same way.
 class BodyMotion {
  public:
   virtual ~BodyMotion() = default;
   /// Make kinematics() valid for every t up to t_s (a rig steps its world here).
   virtual void prepare(double t_s) { (void)t_s; }
-  /// Kinematics of every body at time t_s.
-  virtual void kinematics(double t_s, AllBodyKinematics& out) const = 0;
+  /// Kinematics of every body at time t_s, blend frames included. No allocation.
+  void kinematics(double t_s, AllBodyKinematics& out) const;
+  /// Pivot of the blend frames in the skull frame, m: the jaw's hinge (the condyle
+  /// midpoint, the head-frame origin by the asset convention).
+  virtual Vec3 blend_pivot_S() const { return Vec3::Zero(); }
+
+ protected:
+  /// World, skull and mandible at t_s (the blend frames' entries are overwritten).
+  virtual void rigid_kinematics(double t_s, AllBodyKinematics& out) const = 0;
 };
 
 /// Every body at rest at the identity pose.
 class StaticBodies final : public BodyMotion {
- public:
-  void kinematics(double t_s, AllBodyKinematics& out) const override;
+ protected:
+  void rigid_kinematics(double t_s, AllBodyKinematics& out) const override;
 };
 
 /// A prescribed (kinematic) sinusoidal motion of one body, the others static: with
@@ -80,8 +97,12 @@ struct SinusoidalMotionSpec {
 class SinusoidalMotion final : public BodyMotion {
  public:
   explicit SinusoidalMotion(const SinusoidalMotionSpec& spec);
-  void kinematics(double t_s, AllBodyKinematics& out) const override;
   const SinusoidalMotionSpec& spec() const { return spec_; }
+  /// The rotation's pivot.
+  Vec3 blend_pivot_S() const override { return spec_.pivot_W; }
+
+ protected:
+  void rigid_kinematics(double t_s, AllBodyKinematics& out) const override;
 
  private:
   SinusoidalMotionSpec spec_;
@@ -92,10 +113,14 @@ class SinusoidalMotion final : public BodyMotion {
 class FrozenMotion final : public BodyMotion {
  public:
   FrozenMotion(const BodyMotion& source, double t_frozen_s);
-  void kinematics(double t_s, AllBodyKinematics& out) const override;
+  Vec3 blend_pivot_S() const override { return pivot_S_; }
+
+ protected:
+  void rigid_kinematics(double t_s, AllBodyKinematics& out) const override;
 
  private:
   AllBodyKinematics frozen_{};
+  Vec3 pivot_S_ = Vec3::Zero();
 };
 
 }  // namespace jawsim

@@ -54,13 +54,9 @@ class JawRig final : public BodyMotion {
 
   /// Steps Bullet until its time >= t_s (never backwards).
   void prepare(double t_s) override;
-  /// World, skull (both identity, at rest) and mandible at t_s, interpolated. Valid for
-  /// t_s in [oldest recorded step, time_s()]; throws std::out_of_range outside.
-  /// By the BodyMotion convention the mandible's reported frame B is M at its initial
-  /// pose: X_WB(t) = X_SM(t) X_SM(0)^-1, the identity at t = 0 (and B = M whenever the
-  /// motion starts at rest, as the bundled scenes do). Mesh vertices p_M are drawn at
-  /// X_WB(t) X_SM(0) p_M, X_SM(0) = spec().initial_mandible_pose().
-  void kinematics(double t_s, AllBodyKinematics& out) const override;
+  /// The joint origin (condyle midpoint) in the skull frame: the blend frames turn
+  /// about the hinge.
+  Vec3 blend_pivot_S() const override;
 
   double time_s() const;  ///< Bullet's time after the last step, s
   double step_s() const;  ///< Bullet's step h, s
@@ -91,6 +87,15 @@ class JawRig final : public BodyMotion {
   /// Mass properties of the mandible with its lower teeth, in M.
   const MassProperties& mandible_mass() const;
   const JawRigSpec& spec() const;
+
+ protected:
+  /// World, skull (both identity, at rest) and mandible at t_s, interpolated. Valid for
+  /// t_s in [oldest recorded step, time_s()]; throws std::out_of_range outside.
+  /// By the BodyMotion convention the mandible's reported frame B is M at its initial
+  /// pose: X_WB(t) = X_SM(t) X_SM(0)^-1, the identity at t = 0 (and B = M whenever the
+  /// motion starts at rest, as the bundled scenes do). Mesh vertices p_M are drawn at
+  /// X_WB(t) X_SM(0) p_M, X_SM(0) = spec().initial_mandible_pose().
+  void rigid_kinematics(double t_s, AllBodyKinematics& out) const override;
 
  private:
   struct Impl;

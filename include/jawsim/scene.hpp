@@ -93,6 +93,7 @@ struct Overrides {
   std::optional<int> fps;
   std::optional<double> max_wall_s;  ///< --max-wall-s: wall-clock budget of the run, s
   bool trace = false;
+  bool no_sleep = false;   ///< --no-sleep: integrator.sleeping off (every node integrated)
   bool render = false;     ///< --render
   bool video = false;      ///< --video (implies --render)
   bool no_render = false;  ///< --no-render: wins over the scene, --render and --video

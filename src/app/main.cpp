@@ -37,7 +37,7 @@ struct CommandLine {
   std::string skin;
   double dt = 0.0, rtol = 0.0, atol = 0.0, duration = 0.0, bullet_dt = 0.0, max_wall = 0.0;
   int fps = 0;
-  bool adaptive = false, fixed = false, trace = false, no_render = false;
+  bool adaptive = false, fixed = false, trace = false, no_render = false, no_sleep = false;
   bool render = false, video = false;
 };
 
@@ -59,6 +59,8 @@ void add_scene_options(CLI::App& cmd, CommandLine& cl, bool with_overrides) {
   cmd.add_option("--max-wall-s", cl.max_wall,
                  "Stop the run (status diverged, exit 3) after this much wall time, s");
   cmd.add_flag("--trace", cl.trace, "Write trace.csv");
+  cmd.add_flag("--no-sleep", cl.no_sleep,
+               "Integrate every node: turn integrator.sleeping off (needed by --skin bullet)");
   auto* no_render = cmd.add_flag("--no-render", cl.no_render, "Do not render frames");
   cmd.add_flag("--render", cl.render, "Render frames/frame_%05d.png and initial_final.png")
       ->excludes(no_render);
@@ -94,6 +96,7 @@ jawsim::Overrides to_overrides(const CLI::App& cmd, const CommandLine& cl) {
   if (cl.adaptive) o.adaptive = true;
   if (cl.fixed) o.adaptive = false;
   o.trace = cl.trace;
+  o.no_sleep = cl.no_sleep;
   o.no_render = cl.no_render;
   o.render = cl.render;
   o.video = cl.video;

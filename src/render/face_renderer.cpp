@@ -1,5 +1,6 @@
 #include "jawsim/render/face_renderer.hpp"
 
+#include "jawsim/blend_frames.hpp"
 #include "jawsim/render/png_io.hpp"
 
 #include <algorithm>
@@ -17,6 +18,7 @@ FaceSkinGeometry skin_geometry(const FaceSkin& skin) {
   g.triangles = skin.triangles;
   g.inner_W = skin.inner_W;
   g.mandible_weight = skin.mandible_weight;
+  g.inner_on_arc = skin.blend_path == BlendPath::kArc;
   return g;
 }
 
@@ -145,8 +147,10 @@ void FaceRenderer::Impl::add_bones(const std::vector<TriangleMesh>& meshes,
   }
 }
 
-// Inner points follow the skull and the mandible with the skin's blend weights w:
-// p_W = (1 - w) p_W(0) + w X_WM p_W(0) (the skull does not move).
+// Inner points follow the skull and the mandible with the skin's blend weights w (the
+// skull does not move): on the arc p_W = X_SB(w) p_W(0), X_SB(w) the blend frame that
+// has turned the fraction w of the way about the hinge, or on the chord
+// p_W = (1 - w) p_W(0) + w X_WM p_W(0).
 void FaceRenderer::Impl::add_inner_layer(const Iso3& X_WM) {
   if (!opt.show_inner_layer || skin.inner_W.empty() || opt.skin_style == MeshStyle::kOpaque) {
     return;
@@ -154,7 +158,9 @@ void FaceRenderer::Impl::add_inner_layer(const Iso3& X_WM) {
   inner_now_W.resize(skin.inner_W.size());
   for (std::size_t i = 0; i < skin.inner_W.size(); ++i) {
     const double w = skin.mandible_weight[i];
-    inner_now_W[i] = (1.0 - w) * skin.inner_W[i] + w * (X_WM * skin.inner_W[i]);
+    inner_now_W[i] = skin.inner_on_arc
+                         ? Vec3(blend_pose(X_WM, w, skin.blend_pivot_S) * skin.inner_W[i])
+                         : Vec3((1.0 - w) * skin.inner_W[i] + w * (X_WM * skin.inner_W[i]));
   }
   DrawMesh d = mesh_view(inner_now_W, skin.triangles);
   d.colour << opt.colours.inner, 1.0f;

@@ -337,7 +337,11 @@ void JawRig::prepare(double t_s) {
   while (time_s() < t_s - impl_->time_tolerance()) impl_->step_once();
 }
 
-void JawRig::kinematics(double t_s, AllBodyKinematics& out) const {
+Vec3 JawRig::blend_pivot_S() const {
+  return impl_->spec.joint.origin_S;
+}
+
+void JawRig::rigid_kinematics(double t_s, AllBodyKinematics& out) const {
   const Impl& m = *impl_;
   const double tol = m.time_tolerance();
   if (t_s < oldest_time_s() - tol || t_s > time_s() + tol) {

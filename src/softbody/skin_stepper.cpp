@@ -63,8 +63,8 @@ void check_bullet_can_express(const Scene& scene) {
   if (c.activity.enabled) {
     throw InputError(scene.file, "integrator.sleeping",
                      "the Bullet skin (skin 'bullet') integrates every node; Bullet's "
-                     "deformable solver cannot let single nodes sleep: remove \"sleeping\" or "
-                     "set its \"enabled\" to false");
+                     "deformable solver cannot let single nodes sleep: remove \"sleeping\", "
+                     "set its \"enabled\" to false or run with --no-sleep");
   }
 }
 

@@ -64,6 +64,11 @@ struct FaceSkinGeometry {
   std::vector<std::array<int, 3>> triangles;  ///< outer layer faces
   std::vector<Vec3> inner_W;                  ///< optional: inner points at t = 0
   std::vector<double> mandible_weight;        ///< with inner_W: 0 skull ... 1 mandible
+  /// How a blended inner point moves (FaceSkin::blend_path): true along the jaw's arc,
+  /// carried by the blend frame of its weight about blend_pivot_S (blend_frames.hpp);
+  /// false on the chord (1 - w) p + w X_WM p.
+  bool inner_on_arc = true;
+  Vec3 blend_pivot_S = Vec3::Zero();  ///< the hinge in the skull frame, m
 };
 
 /// The geometry of a built two-layer skin (FaceSkin::initial, triangles, inner layer).

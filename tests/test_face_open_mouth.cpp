@@ -1,0 +1,290 @@
+// The open mouth (issue 5): with the jaw at full gape the skin must cover the bones and
+// teeth; they may show only through the mouth opening. Checked on the real eat.json
+// motion (jaw rig, condylar glide, default face) against the meshes the renderer draws:
+// no skin triangle cuts through a tooth, the mandible or the skull (exact triangle
+// against triangle tests), no skin node lies inside a tooth crown, and the skin keeps
+// clear of the lower molars. The same check on the chord blend, the model before the
+// fix, fails: so it can.
+
+#include "jawsim/face_skin.hpp"
+#include "jawsim/scene.hpp"
+#include "jawsim/simulation.hpp"
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <string>
+#include <unordered_map>
+
+namespace jawsim {
+namespace {
+
+using nlohmann::json;
+
+const std::string kAssets = JAWSIM_SOURCE_ASSETS;
+
+// Segment pq against triangle abc (Moller and Trumbore 1997): true when it crosses the
+// triangle's interior. Coplanar contact (measure zero here) counts as no crossing.
+bool segment_crosses_triangle(const Vec3& p, const Vec3& q, const Vec3& a, const Vec3& b,
+                              const Vec3& c) {
+  const Vec3 d = q - p, e1 = b - a, e2 = c - a;
+  const Vec3 h = d.cross(e2);
+  const double det = e1.dot(h);
+  if (std::abs(det) < 1e-18) return false;
+  const Vec3 s = p - a;
+  const double u = s.dot(h) / det;
+  if (u < 0.0 || u > 1.0) return false;
+  const Vec3 qv = s.cross(e1);
+  const double v = d.dot(qv) / det;
+  if (v < 0.0 || u + v > 1.0) return false;
+  const double t = e2.dot(qv) / det;
+  return t >= 0.0 && t <= 1.0;
+}
+
+// Two triangles intersect exactly when an edge of one crosses the other.
+bool triangles_intersect(const std::array<Vec3, 3>& A, const std::array<Vec3, 3>& B) {
+  for (int k = 0; k < 3; ++k) {
+    if (segment_crosses_triangle(A[k], A[(k + 1) % 3], B[0], B[1], B[2])) return true;
+    if (segment_crosses_triangle(B[k], B[(k + 1) % 3], A[0], A[1], A[2])) return true;
+  }
+  return false;
+}
+
+// Triangles of rigid meshes at one pose in a uniform grid of their bounding boxes, so a
+// skin triangle is tested against the few near it.
+class Obstacles {
+ public:
+  static constexpr double kCell = 0.004;  // m
+
+  void add(const std::vector<TriangleMesh>& meshes, const Iso3& X_WB) {
+    for (const TriangleMesh& m : meshes) {
+      for (const auto& t : m.triangles) {
+        const std::array<Vec3, 3> tri{X_WB * m.vertices[t[0]], X_WB * m.vertices[t[1]],
+                                      X_WB * m.vertices[t[2]]};
+        const int id = static_cast<int>(tris_.size());
+        tris_.push_back(tri);
+        for_cells(tri, [&](long long key) { grid_[key].push_back(id); });
+      }
+    }
+  }
+
+  /// Whether triangle `tri` intersects any obstacle triangle.
+  bool hits(const std::array<Vec3, 3>& tri) const {
+    bool hit = false;
+    for_cells(tri, [&](long long key) {
+      if (hit) return;
+      const auto it = grid_.find(key);
+      if (it == grid_.end()) return;
+      for (int id : it->second) {
+        if (triangles_intersect(tri, tris_[id])) {
+          hit = true;
+          return;
+        }
+      }
+    });
+    return hit;
+  }
+
+ private:
+  template <class F>
+  static void for_cells(const std::array<Vec3, 3>& tri, F&& f) {
+    Eigen::AlignedBox3d box;
+    for (const Vec3& p : tri) box.extend(p);
+    const Eigen::Vector3i lo = (box.min() / kCell).array().floor().cast<int>();
+    const Eigen::Vector3i hi = (box.max() / kCell).array().floor().cast<int>();
+    for (int i = lo.x(); i <= hi.x(); ++i)
+      for (int j = lo.y(); j <= hi.y(); ++j)
+        for (int k = lo.z(); k <= hi.z(); ++k)
+          f((static_cast<long long>(i + 1000) * 2048 + (j + 1000)) * 2048 + (k + 1000));
+  }
+
+  std::vector<std::array<Vec3, 3>> tris_;
+  std::unordered_map<long long, std::vector<int>> grid_;
+};
+
+// Skin triangles that cut through an obstacle.
+int skin_triangles_through(const SkinState& skin, const std::vector<std::array<int, 3>>& triangles,
+                           const Obstacles& obstacles) {
+  int count = 0;
+  for (const auto& t : triangles) {
+    count += obstacles.hits({skin.x(t[0]), skin.x(t[1]), skin.x(t[2])});
+  }
+  return count;
+}
+
+// Distance of a point to a closed convex hull (0 inside), by the nearest of its triangles.
+double distance_to_hull(const Vec3& p, const TriangleMesh& hull, const Iso3& X_WB) {
+  bool inside = true;
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& t : hull.triangles) {
+    const Vec3 a = X_WB * hull.vertices[t[0]], b = X_WB * hull.vertices[t[1]],
+               c = X_WB * hull.vertices[t[2]];
+    if ((p - a).dot((b - a).cross(c - a)) > 0.0) inside = false;
+    // Nearest point of the triangle (Ericson 5.1.5, by regions).
+    const Vec3 ab = b - a, ac = c - a, ap = p - a;
+    const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+    Vec3 q;
+    const Vec3 bp = p - b, cp = p - c;
+    const double d3 = ab.dot(bp), d4 = ac.dot(bp), d5 = ab.dot(cp), d6 = ac.dot(cp);
+    const double va = d3 * d6 - d5 * d4, vb = d5 * d2 - d1 * d6, vc = d1 * d4 - d3 * d2;
+    if (d1 <= 0 && d2 <= 0)
+      q = a;
+    else if (d3 >= 0 && d4 <= d3)
+      q = b;
+    else if (d6 >= 0 && d5 <= d6)
+      q = c;
+    else if (vc <= 0 && d1 >= 0 && d3 <= 0)
+      q = a + d1 / (d1 - d3) * ab;
+    else if (vb <= 0 && d2 >= 0 && d6 <= 0)
+      q = a + d2 / (d2 - d6) * ac;
+    else if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0)
+      q = b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
+    else
+      q = a + ab * (vb / (va + vb + vc)) + ac * (vc / (va + vb + vc));
+    best = std::min(best, (p - q).norm());
+  }
+  return inside ? 0.0 : best;
+}
+
+struct Recorder final : FrameSink {
+  SkinState last;
+  Iso3 X_WM = Iso3::Identity();
+  double opening_rad = 0.0;
+  void on_frame(int, const SkinState& s) override { last = s; }
+  void on_bodies(int, const AllBodyKinematics& b) override {
+    X_WM = b[static_cast<int>(BodyId::kMandible)].X_WB;
+  }
+  void on_jaw(int, const JawFrame& f) override { opening_rad = f.q.rot_x_rad; }
+};
+
+json load_json(const std::string& file) {
+  std::ifstream in(file);
+  return json::parse(in);
+}
+
+std::vector<Vec3> node_positions(const SkinState& s) {
+  std::vector<Vec3> p(static_cast<std::size_t>(s.node_count()));
+  for (int i = 0; i < s.node_count(); ++i) p[i] = s.x(i);
+  return p;
+}
+
+// Skin nodes inside a tooth crown (each crown a convex hull: inside every face plane).
+int nodes_inside_teeth(const std::vector<Vec3>& nodes, const std::vector<TriangleMesh>& teeth,
+                       const Iso3& X_WB) {
+  int inside = 0;
+  for (const TriangleMesh& tooth : teeth) {
+    std::vector<Vec3> v;
+    for (const Vec3& p : tooth.vertices) v.push_back(X_WB * p);
+    for (const Vec3& x : nodes) {
+      bool in = true;
+      for (const auto& t : tooth.triangles) {
+        const Vec3 n = (v[t[1]] - v[t[0]]).cross(v[t[2]] - v[t[0]]);
+        if ((x - v[t[0]]).dot(n) > 0.0) {
+          in = false;
+          break;
+        }
+      }
+      inside += in;
+    }
+  }
+  return inside;
+}
+
+// What the skin does at full gape: skin triangles that cut through each set of rigid
+// meshes, skin nodes inside a tooth, and the nearest skin node to a lower molar.
+struct OpenMouth {
+  double opening_rad = 0.0;
+  int through_upper_teeth = 0, through_lower_teeth = 0, through_mandible = 0, through_skull = 0;
+  int nodes_in_teeth = 0;
+  double molar_clearance_m = 0.0;
+  double simulate_s = 0.0, check_s = 0.0;
+};
+
+// eat.json made short: the 38 deg gape with condylar glide reached at 0.5 s instead of
+// 1.0 s and held to 0.7 s, so the skin has settled at full gape; the skin's blend path
+// as given.
+OpenMouth open_mouth(BlendPath path) {
+  const std::string eat = kAssets + "/scenes/eat.json";
+  json j = load_json(eat);
+  j["duration_s"] = 0.7;
+  j["fps"] = 10;
+  j["jaw"]["motion"]["open_close"]["start_s"] = 0.05;
+  j["jaw"]["motion"]["open_close"]["open_s"] = 0.45;
+  j["skin"]["face"]["blend_path"] = path == BlendPath::kArc ? "arc" : "chord";
+  const Scene scene = parse_scene(j.dump(), eat);
+  Recorder rec;
+  const auto t0 = std::chrono::steady_clock::now();
+  const SimulationResult r = simulate(scene, &rec);
+  const auto t1 = std::chrono::steady_clock::now();
+  EXPECT_TRUE(r.outcome.ok()) << r.outcome.reason;
+
+  OpenMouth o;
+  o.opening_rad = rec.opening_rad;
+  const JawGeometry& g = *scene.jaw->geometry;
+  Obstacles upper, lower, jaw, skull;
+  upper.add(g.upper_teeth, Iso3::Identity());
+  lower.add(g.lower_teeth, rec.X_WM);
+  jaw.add(g.mandible, rec.X_WM);
+  skull.add(g.skull, Iso3::Identity());
+  const auto& tris = scene.face->triangles;
+  o.through_upper_teeth = skin_triangles_through(rec.last, tris, upper);
+  o.through_lower_teeth = skin_triangles_through(rec.last, tris, lower);
+  o.through_mandible = skin_triangles_through(rec.last, tris, jaw);
+  o.through_skull = skin_triangles_through(rec.last, tris, skull);
+  o.molar_clearance_m = std::numeric_limits<double>::infinity();
+  for (const TriangleMesh& tooth : g.lower_teeth) {
+    if (tooth.name.find("_M") == std::string::npos) continue;  // lower_[LR]_M1, _M2
+    for (int i = 0; i < rec.last.node_count(); ++i) {
+      o.molar_clearance_m =
+          std::min(o.molar_clearance_m, distance_to_hull(rec.last.x(i), tooth, rec.X_WM));
+    }
+  }
+  const std::vector<Vec3> nodes = node_positions(rec.last);
+  o.nodes_in_teeth = nodes_inside_teeth(nodes, g.upper_teeth, Iso3::Identity()) +
+                     nodes_inside_teeth(nodes, g.lower_teeth, rec.X_WM);
+  const auto t2 = std::chrono::steady_clock::now();
+  o.simulate_s = std::chrono::duration<double>(t1 - t0).count();
+  o.check_s = std::chrono::duration<double>(t2 - t1).count();
+  std::printf(
+      "%s, full gape %.1f deg: skin triangles through upper teeth %d, lower teeth %d, "
+      "mandible %d, skull %d; skin nodes inside teeth %d; nearest skin node to a lower molar "
+      "%.2f mm (simulated in %.1f s, checked in %.1f s)\n",
+      path == BlendPath::kArc ? "arc" : "chord", o.opening_rad * 180 / M_PI, o.through_upper_teeth,
+      o.through_lower_teeth, o.through_mandible, o.through_skull, o.nodes_in_teeth,
+      o.molar_clearance_m * 1e3, o.simulate_s, o.check_s);
+  return o;
+}
+
+// Measured (default face, blend_width_m 0.025): no triangle through anything, nearest
+// node 5.1 mm from a lower molar. Before the fix (chord, 0.015 m) 73 skin triangles cut
+// through the upper teeth and 152 through the mandible.
+TEST(FaceOpenMouth, AtFullGapeTheSkinCoversTeethAndJawExceptThroughTheMouth) {
+  const OpenMouth o = open_mouth(BlendPath::kArc);
+  EXPECT_GT(o.opening_rad, 37.0 * M_PI / 180.0);  // full gape
+  EXPECT_EQ(o.through_upper_teeth, 0);
+  EXPECT_EQ(o.through_lower_teeth, 0);
+  EXPECT_EQ(o.through_mandible, 0);
+  EXPECT_EQ(o.through_skull, 0);
+  EXPECT_EQ(o.nodes_in_teeth, 0);
+  EXPECT_GT(o.molar_clearance_m, 2e-3);
+}
+
+// The check can fail: the same scene with the inner layer blended on the chord shows
+// the jaw through the cheeks (measured: 108 skin triangles through the upper teeth, 172
+// through the mandible, 28 skin nodes inside teeth).
+TEST(FaceOpenMouth, TheChordBlendShowsTheJawThroughTheCheeks) {
+  const OpenMouth o = open_mouth(BlendPath::kChord);
+  EXPECT_GT(o.through_upper_teeth + o.through_mandible, 50);
+  EXPECT_GT(o.nodes_in_teeth, 0);
+}
+
+}  // namespace
+}  // namespace jawsim
