@@ -22,6 +22,21 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(JawsimDependencies)
 include(JawsimWarnings)
 
+# --- Fuzzing (tools/fuzz.sh) --------------------------------------------------------
+# libFuzzer targets in tests/fuzz/, clang only. Every target, jawsim_core included, is
+# instrumented for coverage and built with ASan and UBSan; the fuzz executables alone
+# link libFuzzer's main. Off in every normal build.
+option(JAWSIM_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
+if(JAWSIM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "jawsim: JAWSIM_FUZZ needs clang (libFuzzer): configure with "
+                        "-DCMAKE_CXX_COMPILER=clang++ in a build folder of its own")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined
+                      -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # Where the binary finds its bundled scenes and meshes unless JAWSIM_ASSETS says otherwise.
 set(JAWSIM_ASSET_DIR "${CMAKE_CURRENT_SOURCE_DIR}/assets")
 
@@ -33,4 +48,7 @@ if(JAWSIM_BUILD_TESTS)
 endif()
 if(JAWSIM_BUILD_BENCHMARKS)
   add_subdirectory(tools/bench)
+endif()
+if(JAWSIM_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -23,6 +23,7 @@ namespace {
 struct RawFace {
   SurfaceMesh mesh;
   std::vector<double> jaw_weight;  // per vertex; empty when the file has no jaw bone
+  bool bad_index = false;          // a face or skin weight names a vertex the mesh lacks
 };
 
 bool names_the_jaw(std::string name) {
@@ -40,6 +41,10 @@ void append_mesh(const aiMesh& m, const aiMatrix4x4& X_RN, RawFace& out) {
   for (unsigned f = 0; f < m.mNumFaces; ++f) {
     const aiFace& face = m.mFaces[f];
     if (face.mNumIndices != 3) continue;
+    if (std::max({face.mIndices[0], face.mIndices[1], face.mIndices[2]}) >= m.mNumVertices) {
+      out.bad_index = true;
+      continue;
+    }
     out.mesh.triangles.push_back({base + static_cast<int>(face.mIndices[0]),
                                   base + static_cast<int>(face.mIndices[1]),
                                   base + static_cast<int>(face.mIndices[2])});
@@ -49,6 +54,11 @@ void append_mesh(const aiMesh& m, const aiMatrix4x4& X_RN, RawFace& out) {
     if (!names_the_jaw(bone.mName.C_Str())) continue;
     out.jaw_weight.resize(out.mesh.vertices_W.size(), 0.0);
     for (unsigned w = 0; w < bone.mNumWeights; ++w) {
+      // assimp's JoinIdenticalVertices can leave weights on vertices it merged away.
+      if (bone.mWeights[w].mVertexId >= m.mNumVertices) {
+        out.bad_index = true;
+        continue;
+      }
       out.jaw_weight[base + bone.mWeights[w].mVertexId] += bone.mWeights[w].mWeight;
     }
   }
@@ -79,6 +89,8 @@ RawFace read_with_assimp(const fs::path& file, const std::string& scene_file,
   }
   RawFace raw;
   collect(*scene, *scene->mRootNode, aiMatrix4x4(), raw);
+  if (raw.bad_index)
+    throw InputError(scene_file, key_path, shown + ": a face or skin weight names a missing vertex");
   if (raw.mesh.triangles.empty())
     throw InputError(scene_file, key_path, shown + " has no triangles");
   return raw;

@@ -68,3 +68,8 @@ find_program(JAWSIM_PYTHON3 python3 REQUIRED)
 add_test(NAME Assets.GeneratorReproducesTheCommittedMeshes
          COMMAND ${JAWSIM_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/check_assets.py)
 set_tests_properties(Assets.GeneratorReproducesTheCommittedMeshes PROPERTIES TIMEOUT 300)
+# The fuzzers' finds (tests/fuzz/regressions/) and seeds (tests/fuzz/corpus/) through the
+# fuzz targets' entry points, with this compiler and no libFuzzer (tools/fuzz.sh fuzzes).
+jawsim_add_test(test_fuzz_regressions test_fuzz_regressions.cpp fuzz/fuzz_entry.cpp)
+target_compile_definitions(test_fuzz_regressions PRIVATE
+  JAWSIM_FUZZ_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz")
