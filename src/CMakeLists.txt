@@ -26,6 +26,7 @@ add_library(jawsim_core
   rig/mass_properties.cpp
   rig/triangle_mesh.cpp
   run_limits.cpp
+  run_summary.cpp
   runner.cpp
   scene.cpp
   simulation.cpp

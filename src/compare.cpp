@@ -4,6 +4,7 @@
 #include "jawsim/errors.hpp"
 #include "jawsim/output_dir.hpp"
 #include "jawsim/skin_stepper.hpp"
+#include "run_summary.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -91,45 +92,9 @@ nlohmann::json distance_json(const TotalDistance& d) {
   return {{"rms_m", d.rms_m}, {"max_m", d.max_m}};
 }
 
+// Each side's summary is the one `jawsim run` writes for it.
 nlohmann::json side_json(const CompareSide& side) {
-  const Scene& scene = side.scene;
-  const SimulationResult& r = side.result;
-  const IntegratorConfig& c = scene.integrator;
-  const SkinModel& m = *scene.skin;
-  nlohmann::json j;
-  j["status"] = r.outcome.ok() ? "ok" : "diverged";
-  j["method"] = r.scheme;
-  j["adaptive"] = c.adaptive;
-  j["skin"] = skin_backend_name(scene.skin_backend);
-  j["nodes"] = m.node_count();
-  j["springs"] = m.spring_count();
-  j["anchors"] = m.anchor_count();
-  j["frames"] = r.frames;
-  j["sim_time_s"] = r.sim_time_s;
-  j["wall_time_s"] = r.wall_time_s;
-  j["steps_accepted"] = r.stats.steps_accepted;
-  j["steps_rejected"] = r.stats.steps_rejected;
-  j["force_evals"] = r.stats.force_evals;
-  const bool stepped = r.stats.steps_accepted > 0;
-  j["dt_min_s"] = stepped ? nlohmann::json(r.stats.dt_min_s) : nlohmann::json();
-  j["dt_max_s"] = stepped ? nlohmann::json(r.stats.dt_max_s) : nlohmann::json();
-  j["dt_s"] = c.dt_s;
-  if (c.adaptive) {
-    j["rtol"] = c.rtol;
-    j["atol_m"] = c.atol_m;
-  }
-  j["sleeping"] = c.activity.enabled;
-  if (scene.rest.enabled) {
-    j["rest_mode"] = {{"steps", r.rest_steps},
-                      {"frames_not_converged", r.rest_not_converged},
-                      {"speed_tol_mps", scene.rest.relax.speed_tol_mps},
-                      {"force_tol_N", scene.rest.relax.force_tol_N}};
-  }
-  if (!r.outcome.ok()) {
-    j["reason"] = r.outcome.reason;
-    j["diverged_at_s"] = r.outcome.t_s;
-  }
-  return j;
+  return run_summary_json(side.scene, side.result);
 }
 
 nlohmann::json compare_json(const Scene& scene, const CompareResult& r) {
