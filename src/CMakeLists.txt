@@ -1,5 +1,6 @@
 add_library(jawsim_core
   active_set.cpp
+  assimp_preflight.cpp
   blend_frames.cpp
   body.cpp
   compare.cpp

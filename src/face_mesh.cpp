@@ -1,5 +1,6 @@
 #include "jawsim/face_mesh.hpp"
 
+#include "assimp_preflight.hpp"
 #include "jawsim/errors.hpp"
 #include "jawsim/mesh_checks.hpp"
 
@@ -77,6 +78,7 @@ RawFace read_with_assimp(const fs::path& file, const std::string& scene_file,
   const std::string shown = "mesh file '" + file.string() + "'";
   std::error_code ec;
   if (!fs::exists(file, ec)) throw InputError(scene_file, key_path, shown + " does not exist");
+  check_before_assimp(file, MeshOrigin{scene_file, key_path, file.string()});
   Assimp::Importer importer;
   // Skinned glTF: keep the bind pose (no aiProcess_PopulateArmatureData needed).
   const aiScene* scene =
@@ -90,7 +92,8 @@ RawFace read_with_assimp(const fs::path& file, const std::string& scene_file,
   RawFace raw;
   collect(*scene, *scene->mRootNode, aiMatrix4x4(), raw);
   if (raw.bad_index)
-    throw InputError(scene_file, key_path, shown + ": a face or skin weight names a missing vertex");
+    throw InputError(scene_file, key_path,
+                     shown + ": a face or skin weight names a missing vertex");
   if (raw.mesh.triangles.empty())
     throw InputError(scene_file, key_path, shown + " has no triangles");
   return raw;

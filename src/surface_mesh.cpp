@@ -38,13 +38,18 @@ std::vector<Vec3> vertex_normals(const SurfaceMesh& mesh) {
 std::vector<int> weld_vertices(SurfaceMesh& mesh, double tolerance_m) {
   // Hash positions on a grid of cell = tolerance; compare against the 27 cells around.
   const double cell = std::max(tolerance_m, 1e-12);
-  auto key = [cell](const Vec3& p, int dx, int dy, int dz) {
-    const long long ix = static_cast<long long>(std::floor(p.x() / cell)) + dx;
-    const long long iy = static_cast<long long>(std::floor(p.y() / cell)) + dy;
-    const long long iz = static_cast<long long>(std::floor(p.z() / cell)) + dz;
-    return (ix * 73856093LL) ^ (iy * 19349663LL) ^ (iz * 83492791LL);
+  // Unsigned, so the hash wraps instead of overflowing; coordinates beyond 4e18 cells (or
+  // NaN) share the outermost cells, where the distance test below still decides.
+  auto index = [cell](double x, int d) {
+    const double c = std::floor(x / cell);
+    return static_cast<unsigned long long>(
+        static_cast<long long>(std::isnan(c) ? 0.0 : std::clamp(c, -4e18, 4e18)) + d);
   };
-  std::unordered_multimap<long long, int> grid;
+  auto key = [&index](const Vec3& p, int dx, int dy, int dz) {
+    return (index(p.x(), dx) * 73856093ULL) ^ (index(p.y(), dy) * 19349663ULL) ^
+           (index(p.z(), dz) * 83492791ULL);
+  };
+  std::unordered_multimap<unsigned long long, int> grid;
   std::vector<int> map(mesh.vertices_W.size(), -1);
   SurfaceMesh out;
   for (int i = 0; i < mesh.vertex_count(); ++i) {

@@ -73,3 +73,6 @@ set_tests_properties(Assets.GeneratorReproducesTheCommittedMeshes PROPERTIES TIM
 jawsim_add_test(test_fuzz_regressions test_fuzz_regressions.cpp fuzz/fuzz_entry.cpp)
 target_compile_definitions(test_fuzz_regressions PRIVATE
   JAWSIM_FUZZ_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz")
+# What a mesh file must pass before assimp reads it (a private header of src/).
+jawsim_add_test(test_assimp_preflight test_assimp_preflight.cpp)
+target_include_directories(test_assimp_preflight PRIVATE ${PROJECT_SOURCE_DIR}/src)

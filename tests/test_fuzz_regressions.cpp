@@ -90,13 +90,21 @@ void replay_meshes(const std::string& sub) {
   fs::remove_all(dir, ec);
 }
 
-TEST(FuzzRegressions, SceneInputsLoadOrAreRefused) { replay_scenes("regressions/scene"); }
+TEST(FuzzRegressions, SceneInputsLoadOrAreRefused) {
+  replay_scenes("regressions/scene");
+}
 
-TEST(FuzzRegressions, MeshInputsLoadOrAreRefused) { replay_meshes("regressions/mesh"); }
+TEST(FuzzRegressions, MeshInputsLoadOrAreRefused) {
+  replay_meshes("regressions/mesh");
+}
 
-TEST(FuzzCorpus, SceneSeedsLoadOrAreRefused) { replay_scenes("corpus/scene"); }
+TEST(FuzzCorpus, SceneSeedsLoadOrAreRefused) {
+  replay_scenes("corpus/scene");
+}
 
-TEST(FuzzCorpus, MeshSeedsLoadOrAreRefused) { replay_meshes("corpus/mesh"); }
+TEST(FuzzCorpus, MeshSeedsLoadOrAreRefused) {
+  replay_meshes("corpus/mesh");
+}
 
 }  // namespace
 }  // namespace jawsim

@@ -32,6 +32,12 @@ done
 shift $((OPTIND - 1))
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(fuzz_scene fuzz_mesh)
+for t in "${targets[@]}"; do
+  case "$t" in
+    fuzz_scene | fuzz_mesh) ;;
+    *) echo "jawsim: fuzz: unknown target '$t' (fuzz_scene, fuzz_mesh)" >&2; exit 2 ;;
+  esac
+done
 
 # clang with libFuzzer's runtime (Debian: libclang-rt-14-dev) besides jawsim's own packages.
 "$root/tools/install_deps.sh"
@@ -54,18 +60,26 @@ cmake --build "$build" -j"$(nproc)" --target "${targets[@]}"
 
 # Seed folders (libFuzzer reads folders, not single files): links to the sources.
 seeds="$build/seeds"
-rm -rf "$seeds"
-mkdir -p "$seeds/fuzz_scene" "$seeds/fuzz_mesh"
-ln -s "$root"/assets/scenes/*.json "$root"/tests/fuzz/corpus/scene/* "$seeds/fuzz_scene/"
-ln -s "$root"/tests/fuzz/corpus/mesh/* "$root/assets/meshes/face_coarse.glb" \
-  "$root/assets/meshes/lower_teeth.obj" "$seeds/fuzz_mesh/"
-# The coarse face with its sidecar, in fuzz_mesh's format (fuzz_entry.hpp): generated.
-{ cat "$root/assets/meshes/face_coarse.obj"; printf '#regions\n'
-  cat "$root/assets/meshes/face_coarse.regions"; } >"$seeds/fuzz_mesh/face_coarse_regions.obj"
-# Scene keys for the mutator: every quoted word of the scene readers.
-grep -oh '"[a-z_][a-z0-9_]*"' "$root"/src/scene.cpp "$root"/src/face_scene.cpp \
-  "$root"/src/rig/jaw_scene.cpp | sort -u | sed 's/"/\\"/g; s/.*/"&"/' >"$build/fuzz_scene.dict"
-cp "$root/tests/fuzz/mesh.dict" "$build/fuzz_mesh.dict"
+for t in "${targets[@]}"; do
+  rm -rf "${seeds:?}/$t"
+  mkdir -p "$seeds/$t"
+  case "$t" in
+    fuzz_scene)
+      ln -s "$root"/assets/scenes/*.json "$root"/tests/fuzz/corpus/scene/* "$seeds/$t/"
+      # Scene keys for the mutator: every quoted word of the scene readers.
+      grep -oh '"[a-z_][a-z0-9_]*"' "$root"/src/scene.cpp "$root"/src/face_scene.cpp \
+        "$root"/src/rig/jaw_scene.cpp | sort -u | sed 's/"/\\"/g; s/.*/"&"/' >"$build/$t.dict"
+      ;;
+    fuzz_mesh)
+      ln -s "$root"/tests/fuzz/corpus/mesh/* "$root/assets/meshes/face_coarse.glb" \
+        "$root/assets/meshes/lower_teeth.obj" "$seeds/$t/"
+      # The coarse face with its sidecar, in fuzz_mesh's format (fuzz_entry.hpp).
+      { cat "$root/assets/meshes/face_coarse.obj"; printf '#regions\n'
+        cat "$root/assets/meshes/face_coarse.regions"; } >"$seeds/$t/face_coarse_regions.obj"
+      cp "$root/tests/fuzz/mesh.dict" "$build/$t.dict"
+      ;;
+  esac
+done
 
 export ASAN_OPTIONS="halt_on_error=1:detect_leaks=1:detect_stack_use_after_return=1"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"

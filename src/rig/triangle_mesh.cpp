@@ -1,5 +1,6 @@
 #include "jawsim/triangle_mesh.hpp"
 
+#include "assimp_preflight.hpp"
 #include "jawsim/errors.hpp"
 #include "jawsim/mesh_checks.hpp"
 
@@ -73,6 +74,7 @@ std::vector<TriangleMesh> load_mesh_objects(const std::filesystem::path& mesh_fi
   if (std::filesystem::is_directory(mesh_file, ec)) {
     throw InputError(scene_file, key_path, shown + " is a directory");
   }
+  check_before_assimp(mesh_file, MeshOrigin{scene_file, key_path, mesh_file.string()});
   Assimp::Importer importer;
   // Welding identical vertices keeps hulls small; normals and UVs are not read.
   const aiScene* scene = importer.ReadFile(mesh_file.string(),

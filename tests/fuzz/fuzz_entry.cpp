@@ -43,7 +43,8 @@ fs::path load_mesh_bytes(const std::string& bytes, const fs::path& dir) {
     const auto marker = bytes.find(kRegionsMarker);
     if (marker != std::string::npos) {
       mesh = bytes.substr(0, marker + 1);
-      write_file(regions_file, bytes.substr(marker + std::char_traits<char>::length(kRegionsMarker)));
+      write_file(regions_file,
+                 bytes.substr(marker + std::char_traits<char>::length(kRegionsMarker)));
     }
   }
   const fs::path mesh_file = dir / ("input" + extension);

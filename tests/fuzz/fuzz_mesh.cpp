@@ -18,8 +18,8 @@ namespace {
 // A folder of this process's own (fuzzing runs several processes with -jobs).
 const std::filesystem::path& work_dir() {
   static const std::filesystem::path dir = [] {
-    const std::filesystem::path d = std::filesystem::temp_directory_path() /
-                                    ("jawsim_fuzz_mesh_" + std::to_string(::getpid()));
+    const std::filesystem::path d =
+        std::filesystem::temp_directory_path() / ("jawsim_fuzz_mesh_" + std::to_string(::getpid()));
     std::filesystem::create_directories(d);
     return d;
   }();
