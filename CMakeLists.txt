@@ -14,6 +14,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(JAWSIM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(JAWSIM_SANITIZE_FULL "With JAWSIM_SANITIZE: also the slow checks (cmake/JawsimWarnings.cmake)" OFF)
 option(JAWSIM_NATIVE "Compile for this machine's CPU (-march=native)" OFF)
 option(JAWSIM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(JAWSIM_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
