@@ -49,6 +49,10 @@ target_compile_definitions(jawsim_core PRIVATE JAWSIM_ASSET_DIR="${JAWSIM_ASSET_
 # headers (plain structs) and links nothing of it, so there is no cycle.
 target_link_libraries(jawsim_core PRIVATE jawsim_render)
 jawsim_target_defaults(jawsim_core)
+# The paired SSE2 spring kernel and the scalar law must give bitwise equal forces
+# (Forces.PairedKernelMatchesTheScalarLawBitwise); with -march=native the compiler would
+# otherwise fuse the scalar law's multiply-adds and not the intrinsics'.
+set_source_files_properties(forces.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
 # `jawsim study` (include/jawsim/study.hpp, include/jawsim/study/, src/study/): sweeps over
 # simulate(), the spectrum, CSVs and study_summary.json; charts by tools/plot_study.py.

@@ -11,68 +11,31 @@ namespace jawsim {
 namespace {
 
 // Force on node a of a spring (or anchor) from l = x_a - x_b and w = v_a - v_b:
-//   f_a = -ks (|l| - r) l/|l| - kd (w . u) u.
+//   f_a = c l,  c = -(ks (|l| - r) + kd (w . u)) / |l|,  u = l / |l|.
 // At |l| = 0 the direction is undefined: a zero-rest spring has the continuous limit
-// -ks l = 0 there, and any other spring gets no direction, hence zero force. Both
-// branches avoid 0/0, so no NaN can arise from coincident nodes.
+// -ks l = 0 there, and any other spring gets no direction, hence c = 0 and zero force.
+// No 0/0 can arise from coincident nodes; a NaN position gives NaN (c = 0 times NaN), so
+// a diverged state is never hidden behind finite forces.
+//
+// The operations are written with n = -1/|l| (exact: IEEE division is sign-symmetric):
+// c = (ks (|l| - r) - kd (w . l) n) n is, bit for bit, -(ks (|l| - r) + kd (w . u)) / |l|,
+// and it is the form the paired SSE2 kernel below computes lane by lane.
 inline void spring_force(double lx, double ly, double lz, double wx, double wy, double wz,
                          double rest, double ks, double kd, double& fx, double& fy, double& fz) {
   const double len2 = lx * lx + ly * ly + lz * lz;
+  double c = 0.0;
   if (len2 > 0.0) {
     const double len = std::sqrt(len2);
-    const double inv_len = 1.0 / len;
-    const double along = (lx * wx + ly * wy + lz * wz) * inv_len;  // w . u, m/s
-    // -(ks (len - r) + kd (w.u)) u, with u = l / len.
-    const double c = -(ks * (len - rest) + kd * along) * inv_len;
-    fx = c * lx;
-    fy = c * ly;
-    fz = c * lz;
-  } else {
-    fx = fy = fz = 0.0;
+    const double n = -1.0 / len;
+    const double minus_along = (lx * wx + ly * wy + lz * wz) * n;  // -(w . u), m/s
+    c = (ks * (len - rest) - kd * minus_along) * n;
   }
+  fx = c * lx;
+  fy = c * ly;
+  fz = c * lz;
 }
 
-// One spring's force added to f at both of its nodes.
-#if defined(__SSE2__)
-// The spring loop is bound by loads and stores, not arithmetic: per spring it reads two
-// nodes' positions and velocities (12 doubles), the spring (5 words) and updates two
-// forces (6 loads, 6 stores), about 23 loads for 2 load ports. With SSE2 a node's (x, y)
-// is one 128-bit load and z a 64-bit one, so positions and velocities take 8 loads and
-// each force update 2 + 2. The arithmetic is spring_force's, operation for operation in
-// the same order (no FMA), so the results are bitwise those of the scalar branch.
-inline void add_spring(const Spring& s, const double* x, const double* v, double* f) {
-  const double* xa = x + 3 * s.a;
-  const double* xb = x + 3 * s.b;
-  const double* va = v + 3 * s.a;
-  const double* vb = v + 3 * s.b;
-  const __m128d l_xy = _mm_sub_pd(_mm_loadu_pd(xa), _mm_loadu_pd(xb));
-  const __m128d l_z = _mm_sub_sd(_mm_load_sd(xa + 2), _mm_load_sd(xb + 2));
-  const __m128d w_xy = _mm_sub_pd(_mm_loadu_pd(va), _mm_loadu_pd(vb));
-  const __m128d w_z = _mm_sub_sd(_mm_load_sd(va + 2), _mm_load_sd(vb + 2));
-  const __m128d ll = _mm_mul_pd(l_xy, l_xy);
-  const double len2 = _mm_cvtsd_f64(ll) + _mm_cvtsd_f64(_mm_unpackhi_pd(ll, ll)) +
-                      _mm_cvtsd_f64(_mm_mul_sd(l_z, l_z));
-  double c = 0.0;  // f_a = c l; a zero-length spring gets no force (spring_force)
-  if (len2 > 0.0) {
-    const double len = std::sqrt(len2);
-    const double inv_len = 1.0 / len;
-    const __m128d lw = _mm_mul_pd(l_xy, w_xy);
-    const double along = (_mm_cvtsd_f64(lw) + _mm_cvtsd_f64(_mm_unpackhi_pd(lw, lw)) +
-                          _mm_cvtsd_f64(_mm_mul_sd(l_z, w_z))) *
-                         inv_len;
-    c = -(s.ks * (len - s.rest_m) + s.kd * along) * inv_len;
-  }
-  const __m128d cc = _mm_set1_pd(c);
-  const __m128d f_xy = _mm_mul_pd(cc, l_xy);
-  const __m128d f_z = _mm_mul_sd(cc, l_z);
-  double* fa = f + 3 * s.a;
-  double* fb = f + 3 * s.b;
-  _mm_storeu_pd(fa, _mm_add_pd(_mm_loadu_pd(fa), f_xy));
-  _mm_store_sd(fa + 2, _mm_add_sd(_mm_load_sd(fa + 2), f_z));
-  _mm_storeu_pd(fb, _mm_sub_pd(_mm_loadu_pd(fb), f_xy));
-  _mm_store_sd(fb + 2, _mm_sub_sd(_mm_load_sd(fb + 2), f_z));
-}
-#else
+// One spring's force added to f at both of its nodes (the scalar law above).
 inline void add_spring(const Spring& s, const double* x, const double* v, double* f) {
   const double* xa = x + 3 * s.a;
   const double* xb = x + 3 * s.b;
@@ -90,6 +53,80 @@ inline void add_spring(const Spring& s, const double* x, const double* v, double
   fb[1] -= fy;
   fb[2] -= fz;
 }
+
+#if defined(__SSE2__)
+// Two springs at a time. Per spring the loop reads two nodes' positions and velocities and
+// the spring, updates two forces, and needs one square root and one division; those two
+// share one divider unit that is not fully pipelined. On a Xeon of this machine kind the
+// same loop with the square root and division taken out ran 1.6x faster, so the divider,
+// not memory, set the pace. Pairing puts both springs' square roots in one sqrtpd and both
+// divisions in one divpd (a 128-bit op costs about what a scalar one does), and forms the
+// sums of squares lane-wise rather than by extracting scalars. Each lane does
+// spring_force's operations in the same order, without FMA, so the forces are bitwise
+// those of the scalar law.
+struct PairDiff {
+  __m128d xy0, xy1;  // (x, y) of spring 0's and of spring 1's difference a - b
+  __m128d z;         // (z of spring 0, z of spring 1)
+};
+
+inline PairDiff pair_difference(const double* a0, const double* b0, const double* a1,
+                                const double* b1) {
+  PairDiff d;
+  d.xy0 = _mm_sub_pd(_mm_loadu_pd(a0), _mm_loadu_pd(b0));
+  d.xy1 = _mm_sub_pd(_mm_loadu_pd(a1), _mm_loadu_pd(b1));
+  d.z = _mm_sub_pd(_mm_loadh_pd(_mm_load_sd(a0 + 2), a1 + 2),
+                   _mm_loadh_pd(_mm_load_sd(b0 + 2), b1 + 2));
+  return d;
+}
+
+// (p0 . q0, p1 . q1), summed (x + y) + z as spring_force sums.
+inline __m128d pair_dot(const PairDiff& p, const PairDiff& q) {
+  const __m128d m0 = _mm_mul_pd(p.xy0, q.xy0);
+  const __m128d m1 = _mm_mul_pd(p.xy1, q.xy1);
+  return _mm_add_pd(_mm_add_pd(_mm_unpacklo_pd(m0, m1), _mm_unpackhi_pd(m0, m1)),
+                    _mm_mul_pd(p.z, q.z));
+}
+
+// f_node += (f_xy, low lane of f_z), and its opposite.
+inline void add_to_node(double* f_node, __m128d f_xy, __m128d f_z) {
+  _mm_storeu_pd(f_node, _mm_add_pd(_mm_loadu_pd(f_node), f_xy));
+  _mm_store_sd(f_node + 2, _mm_add_sd(_mm_load_sd(f_node + 2), f_z));
+}
+inline void subtract_from_node(double* f_node, __m128d f_xy, __m128d f_z) {
+  _mm_storeu_pd(f_node, _mm_sub_pd(_mm_loadu_pd(f_node), f_xy));
+  _mm_store_sd(f_node + 2, _mm_sub_sd(_mm_load_sd(f_node + 2), f_z));
+}
+
+inline void add_spring_pair(const Spring& s0, const Spring& s1, const double* x, const double* v,
+                            double* f) {
+  const PairDiff l = pair_difference(x + 3 * s0.a, x + 3 * s0.b, x + 3 * s1.a, x + 3 * s1.b);
+  const PairDiff w = pair_difference(v + 3 * s0.a, v + 3 * s0.b, v + 3 * s1.a, v + 3 * s1.b);
+  const __m128d len2 = pair_dot(l, l);
+  const __m128d lw = pair_dot(l, w);
+  // A lane with len2 > 0 (false for 0 and for NaN) gets spring_force's c; any other lane
+  // gets c = 0, as the scalar branch does. Masked lanes divide by 1, never by 0.
+  const __m128d one = _mm_set1_pd(1.0);
+  const __m128d live = _mm_cmpgt_pd(len2, _mm_setzero_pd());
+  const __m128d len = _mm_sqrt_pd(len2);
+  const __m128d n =
+      _mm_div_pd(_mm_set1_pd(-1.0), _mm_or_pd(_mm_and_pd(live, len), _mm_andnot_pd(live, one)));
+  const __m128d minus_along = _mm_mul_pd(lw, n);  // -(w . u), m/s
+  const __m128d ks = _mm_set_pd(s1.ks, s0.ks);
+  const __m128d kd = _mm_set_pd(s1.kd, s0.kd);
+  const __m128d rest = _mm_set_pd(s1.rest_m, s0.rest_m);
+  const __m128d tension =
+      _mm_sub_pd(_mm_mul_pd(ks, _mm_sub_pd(len, rest)), _mm_mul_pd(kd, minus_along));
+  const __m128d c = _mm_and_pd(live, _mm_mul_pd(tension, n));  // f_a = c l
+  const __m128d f0 = _mm_mul_pd(_mm_unpacklo_pd(c, c), l.xy0);
+  const __m128d f1 = _mm_mul_pd(_mm_unpackhi_pd(c, c), l.xy1);
+  const __m128d fz = _mm_mul_pd(c, l.z);
+  const __m128d fz1 = _mm_unpackhi_pd(fz, fz);
+  // Springs k and k + 1 may share a node: the four updates run in spring order.
+  add_to_node(f + 3 * s0.a, f0, fz);
+  subtract_from_node(f + 3 * s0.b, f0, fz);
+  add_to_node(f + 3 * s1.a, f1, fz1);
+  subtract_from_node(f + 3 * s1.b, f1, fz1);
+}
 #endif
 
 }  // namespace
@@ -97,7 +134,11 @@ inline void add_spring(const Spring& s, const double* x, const double* v, double
 void add_spring_forces(const SkinModel& model, const double* x, const double* v, double* f) {
   const Spring* springs = model.springs.data();
   const std::size_t count = model.springs.size();
-  for (std::size_t k = 0; k < count; ++k) add_spring(springs[k], x, v, f);
+  std::size_t k = 0;
+#if defined(__SSE2__)
+  for (; k + 1 < count; k += 2) add_spring_pair(springs[k], springs[k + 1], x, v, f);
+#endif
+  for (; k < count; ++k) add_spring(springs[k], x, v, f);
 }
 
 void add_anchor_forces(const SkinModel& model, const AllBodyKinematics& bodies, const double* x,

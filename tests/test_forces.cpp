@@ -8,6 +8,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <cmath>
+#include <cstring>
+#include <limits>
 #include <random>
 
 namespace jawsim {
@@ -127,6 +130,49 @@ TEST(Forces, CoincidentNodesGiveFiniteForces) {
   EXPECT_TRUE(f.allFinite());
   EXPECT_NEAR(f[6], -100.0 * 1e-100, 1e-110);  // node 2 is b of spring 1
   EXPECT_NEAR(f[3], 100.0 * 1e-100, 1e-110);
+}
+
+// add_spring_forces takes springs two at a time (SSE2) and an odd last one alone, by the
+// scalar law. Each spring's force must not depend on which path or lane it took: summing
+// the forces of one-spring models, in spring order, must give the lattice's forces bit for
+// bit. Covered: springs sharing a node with their pair partner, a zero-length spring, a
+// zero-rest spring, and a node whose position is NaN, whose springs must give NaN.
+TEST(Forces, PairedKernelMatchesTheScalarLawBitwise) {
+  RandomLattice L = random_lattice(30, 100, 5, false);  // springs 100, 101 pair up
+  const int n = L.model.node_count();
+  L.model.springs.push_back(Spring{3, 4, 0.01, 50.0, 0.2});  // shares node 3 with the next
+  L.model.springs.push_back(Spring{3, 5, 0.0, 50.0, 0.2});   // zero rest
+  L.x.segment<3>(3 * 7) = L.x.segment<3>(3 * 8);
+  L.model.springs.push_back(Spring{7, 8, 0.02, 50.0, 0.2});  // zero length
+  L.x[3 * 9 + 1] = std::numeric_limits<double>::quiet_NaN();
+  L.model.springs.push_back(Spring{9, 10, 0.02, 50.0, 0.2});
+  L.model.springs.push_back(Spring{11, 9, 0.02, 50.0, 0.2});
+  for (int parity = 0; parity < 2; ++parity) {  // odd and even spring counts
+    if (parity == 1) L.model.springs.pop_back();
+    finalize_skin_model(L.model);
+    Eigen::VectorXd f = Eigen::VectorXd::Zero(3 * n), sum = Eigen::VectorXd::Zero(3 * n);
+    add_spring_forces(L.model, L.x.data(), L.v.data(), f.data());
+    SkinModel one = L.model;
+    for (const Spring& s : L.model.springs) {
+      one.springs = {s};
+      Eigen::VectorXd fk = Eigen::VectorXd::Zero(3 * n);
+      add_spring_forces(one, L.x.data(), L.v.data(), fk.data());
+      sum += fk;
+    }
+    int nan = 0;
+    for (int i = 0; i < 3 * n; ++i) {
+      if (std::isnan(f[i]) || std::isnan(sum[i])) {
+        EXPECT_TRUE(std::isnan(f[i]) && std::isnan(sum[i])) << "component " << i;
+        ++nan;
+        continue;
+      }
+      EXPECT_EQ(std::memcmp(&f[i], &sum[i], sizeof(double)), 0)
+          << "component " << i << ": " << f[i] << " vs " << sum[i] << " (parity " << parity << ")";
+    }
+    // The NaN reaches node 9 and its neighbour instead of being hidden behind a 0.
+    EXPECT_GT(nan, 0);
+    EXPECT_TRUE(std::isnan(f[3 * 9 + 1]) && std::isnan(f[3 * 10 + 1]));
+  }
 }
 
 TEST(Forces, DampingNeverAddsEnergy) {

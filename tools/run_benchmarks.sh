@@ -8,15 +8,25 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${1:-$root/build}"
 bench="$build/tools/bench/bench_skin"
 [ -x "$bench" ] || { echo "run_benchmarks: $bench not built (run tools/test.sh first)" >&2; exit 1; }
+# Repetitions interleaved at random: a slow spell of this shared machine hits every
+# benchmark alike, so the ratio to the plain loop holds.
 json="$(mktemp)"
 trap 'rm -f "$json"' EXIT
 "$bench" --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
+  --benchmark_enable_random_interleaving=true \
   --benchmark_min_time=0.2 --benchmark_format=json > "$json"
 model="$(lscpu | sed -n 's/^Model name:[[:space:]]*//p' | head -1)"
-echo "Machine: $model, $(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "Machine: $model, $(nproc --all) cores, load average $(cut -d' ' -f1-3 /proc/loadavg)"
 /usr/bin/python3 - "$json" <<'PY'
 import json, sys
 rows = [b for b in json.load(open(sys.argv[1]))["benchmarks"] if b.get("aggregate_name") == "median"]
+# Interleaved repetitions come out shuffled: back to the order the benchmarks are declared in.
+order = ["BM_SpringForces", "BM_PlainScalarSpringLoop", "BM_NetForces", "BM_Step"]
+def key(b):
+    family, *args = b["run_name"].split("/")
+    return (order.index(family) if family in order else len(order), family,
+            [int(a) for a in args if a.isdigit()][::-1])
+rows.sort(key=key)
 print("| benchmark | nodes | median time | throughput |")
 print("| --- | ---: | ---: | ---: |")
 for b in rows:
