@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <complex>
+#include <string>
 #include <vector>
 
 namespace jawsim {
@@ -123,6 +124,8 @@ TEST_P(ConvergenceOrder, HalvingTheStepCutsTheErrorBy2p) {
   for (std::size_t i = 1; i < err.size(); ++i) {
     const double p = std::log2(err[i - 1] / err[i]);
     EXPECT_NEAR(p, oc.expected_order, 0.25) << method_name(oc.method) << " level " << i;
+    // In the XML/JSON report (--gtest_output=json): the measured orders.
+    RecordProperty("order_" + std::to_string(i), std::to_string(p));
   }
 }
 
@@ -150,6 +153,7 @@ TEST(Adaptive, GlobalErrorFollowsTheTolerance) {
     const double p = method_order(m);
     const double slope = (log_err.front() - log_err.back()) / 3.0;  // per decade of rtol
     EXPECT_NEAR(slope, p / (p + 1.0), 0.2) << method_name(m);
+    RecordProperty(std::string("slope_per_decade_") + method_name(m), std::to_string(slope));
     for (std::size_t i = 1; i < log_err.size(); ++i) {
       EXPECT_LT(log_err[i], log_err[i - 1]) << method_name(m) << " rtol " << rtols[i];
     }
