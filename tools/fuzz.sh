@@ -92,6 +92,10 @@ for t in "${targets[@]}"; do
   artifacts="$build/artifacts/$t"
   log="$build/$t.log"
   mkdir -p "$corpus" "$artifacts"
+  # fuzz_mesh writes each input to a folder per process under the temporary folder: one
+  # of this run's own, removed afterwards (killed fork-mode children cannot clean up).
+  export TMPDIR="$build/tmp/$t"
+  rm -rf "$TMPDIR" && mkdir -p "$TMPDIR"
   find "$artifacts" -type f | sort >"$build/$t.before"
   echo "jawsim: fuzz: $t for $seconds s ($jobs process(es)), log $log"
   # Fork mode: a crashing input is saved and fuzzing goes on until the time is up.
@@ -102,6 +106,7 @@ for t in "${targets[@]}"; do
     >"$log" 2>&1 || true
   # Fork mode's status line: "#EXECS: cov: C ft: F corp: N exec/s E oom/timeout/crash: O/T/C
   # time: Ss job: J ...".
+  rm -rf "$TMPDIR"
   last=$(grep -E '^#[0-9]+: cov:' "$log" | tail -1 || true)
   execs=$(sed -nE 's/^#([0-9]+):.*/\1/p' <<<"$last")
   took=$(sed -nE 's/.* time: ([0-9]+)s.*/\1/p' <<<"$last")
