@@ -54,6 +54,23 @@ inline void add_spring(const Spring& s, const double* x, const double* v, double
   fb[2] -= fz;
 }
 
+// One anchor's force added to f at its node (the scalar law).
+inline void add_anchor(const Anchor& an, const AllBodyKinematics& bodies, const double* x,
+                       const double* v, double* f) {
+  const BodyKinematics& body = bodies[static_cast<int>(an.body)];
+  const Vec3 p_WQ = body.point_position(an.p_BQ);
+  const Vec3 v_WQ = body.point_velocity(an.p_BQ);
+  const double* xn = x + 3 * an.node;
+  const double* vn = v + 3 * an.node;
+  double fx, fy, fz;
+  spring_force(xn[0] - p_WQ.x(), xn[1] - p_WQ.y(), xn[2] - p_WQ.z(), vn[0] - v_WQ.x(),
+               vn[1] - v_WQ.y(), vn[2] - v_WQ.z(), an.rest_m, an.ks, an.kd, fx, fy, fz);
+  double* fn = f + 3 * an.node;
+  fn[0] += fx;
+  fn[1] += fy;
+  fn[2] += fz;
+}
+
 #if defined(__SSE2__)
 // Two springs at a time. Per spring the loop reads two nodes' positions and velocities and
 // the spring, updates two forces, and needs one square root and one division; those two
@@ -97,35 +114,64 @@ inline void subtract_from_node(double* f_node, __m128d f_xy, __m128d f_z) {
   _mm_store_sd(f_node + 2, _mm_sub_sd(_mm_load_sd(f_node + 2), f_z));
 }
 
-inline void add_spring_pair(const Spring& s0, const Spring& s1, const double* x, const double* v,
-                            double* f) {
-  const PairDiff l = pair_difference(x + 3 * s0.a, x + 3 * s0.b, x + 3 * s1.a, x + 3 * s1.b);
-  const PairDiff w = pair_difference(v + 3 * s0.a, v + 3 * s0.b, v + 3 * s1.a, v + 3 * s1.b);
+// The pair's coefficients c (f_a = c l, one lane a spring), lane for lane the c of
+// spring_force. A lane with len2 > 0 (false for 0 and for NaN) gets spring_force's c; any
+// other lane gets c = 0, as the scalar branch does. Masked lanes divide by 1, never by 0.
+inline __m128d pair_coefficient(const PairDiff& l, const PairDiff& w, __m128d rest, __m128d ks,
+                                __m128d kd) {
   const __m128d len2 = pair_dot(l, l);
   const __m128d lw = pair_dot(l, w);
-  // A lane with len2 > 0 (false for 0 and for NaN) gets spring_force's c; any other lane
-  // gets c = 0, as the scalar branch does. Masked lanes divide by 1, never by 0.
   const __m128d one = _mm_set1_pd(1.0);
   const __m128d live = _mm_cmpgt_pd(len2, _mm_setzero_pd());
   const __m128d len = _mm_sqrt_pd(len2);
   const __m128d n =
       _mm_div_pd(_mm_set1_pd(-1.0), _mm_or_pd(_mm_and_pd(live, len), _mm_andnot_pd(live, one)));
   const __m128d minus_along = _mm_mul_pd(lw, n);  // -(w . u), m/s
-  const __m128d ks = _mm_set_pd(s1.ks, s0.ks);
-  const __m128d kd = _mm_set_pd(s1.kd, s0.kd);
-  const __m128d rest = _mm_set_pd(s1.rest_m, s0.rest_m);
   const __m128d tension =
       _mm_sub_pd(_mm_mul_pd(ks, _mm_sub_pd(len, rest)), _mm_mul_pd(kd, minus_along));
-  const __m128d c = _mm_and_pd(live, _mm_mul_pd(tension, n));  // f_a = c l
-  const __m128d f0 = _mm_mul_pd(_mm_unpacklo_pd(c, c), l.xy0);
-  const __m128d f1 = _mm_mul_pd(_mm_unpackhi_pd(c, c), l.xy1);
-  const __m128d fz = _mm_mul_pd(c, l.z);
-  const __m128d fz1 = _mm_unpackhi_pd(fz, fz);
+  return _mm_and_pd(live, _mm_mul_pd(tension, n));
+}
+
+// The pair's forces on their first nodes: (x, y) of each, and (z0, z1).
+struct PairForce {
+  __m128d xy0, xy1, z;
+};
+inline PairForce pair_force(const PairDiff& l, __m128d c) {
+  return {_mm_mul_pd(_mm_unpacklo_pd(c, c), l.xy0), _mm_mul_pd(_mm_unpackhi_pd(c, c), l.xy1),
+          _mm_mul_pd(c, l.z)};
+}
+
+inline void add_spring_pair(const Spring& s0, const Spring& s1, const double* x, const double* v,
+                            double* f) {
+  const PairDiff l = pair_difference(x + 3 * s0.a, x + 3 * s0.b, x + 3 * s1.a, x + 3 * s1.b);
+  const PairDiff w = pair_difference(v + 3 * s0.a, v + 3 * s0.b, v + 3 * s1.a, v + 3 * s1.b);
+  const __m128d c = pair_coefficient(l, w, _mm_set_pd(s1.rest_m, s0.rest_m),
+                                     _mm_set_pd(s1.ks, s0.ks), _mm_set_pd(s1.kd, s0.kd));
+  const PairForce fa = pair_force(l, c);
+  const __m128d fz1 = _mm_unpackhi_pd(fa.z, fa.z);
   // Springs k and k + 1 may share a node: the four updates run in spring order.
-  add_to_node(f + 3 * s0.a, f0, fz);
-  subtract_from_node(f + 3 * s0.b, f0, fz);
-  add_to_node(f + 3 * s1.a, f1, fz1);
-  subtract_from_node(f + 3 * s1.b, f1, fz1);
+  add_to_node(f + 3 * s0.a, fa.xy0, fa.z);
+  subtract_from_node(f + 3 * s0.b, fa.xy0, fa.z);
+  add_to_node(f + 3 * s1.a, fa.xy1, fz1);
+  subtract_from_node(f + 3 * s1.b, fa.xy1, fz1);
+}
+
+// Two anchors: their points Q in W (position and velocity, by BodyKinematics as the scalar
+// path computes them) and then the same paired law as for springs, with b = Q.
+inline void add_anchor_pair(const Anchor& a0, const Anchor& a1, const AllBodyKinematics& bodies,
+                            const double* x, const double* v, double* f) {
+  const BodyKinematics& body0 = bodies[static_cast<int>(a0.body)];
+  const BodyKinematics& body1 = bodies[static_cast<int>(a1.body)];
+  const Vec3 p_WQ0 = body0.point_position(a0.p_BQ), v_WQ0 = body0.point_velocity(a0.p_BQ);
+  const Vec3 p_WQ1 = body1.point_position(a1.p_BQ), v_WQ1 = body1.point_velocity(a1.p_BQ);
+  const PairDiff l = pair_difference(x + 3 * a0.node, p_WQ0.data(), x + 3 * a1.node, p_WQ1.data());
+  const PairDiff w = pair_difference(v + 3 * a0.node, v_WQ0.data(), v + 3 * a1.node, v_WQ1.data());
+  const __m128d c = pair_coefficient(l, w, _mm_set_pd(a1.rest_m, a0.rest_m),
+                                     _mm_set_pd(a1.ks, a0.ks), _mm_set_pd(a1.kd, a0.kd));
+  const PairForce fa = pair_force(l, c);
+  // A node has several anchors, often next to each other: updates in anchor order.
+  add_to_node(f + 3 * a0.node, fa.xy0, fa.z);
+  add_to_node(f + 3 * a1.node, fa.xy1, _mm_unpackhi_pd(fa.z, fa.z));
 }
 #endif
 
@@ -143,20 +189,13 @@ void add_spring_forces(const SkinModel& model, const double* x, const double* v,
 
 void add_anchor_forces(const SkinModel& model, const AllBodyKinematics& bodies, const double* x,
                        const double* v, double* f) {
-  for (const Anchor& an : model.anchors) {
-    const BodyKinematics& body = bodies[static_cast<int>(an.body)];
-    const Vec3 p_WQ = body.point_position(an.p_BQ);
-    const Vec3 v_WQ = body.point_velocity(an.p_BQ);
-    const double* xn = x + 3 * an.node;
-    const double* vn = v + 3 * an.node;
-    double fx, fy, fz;
-    spring_force(xn[0] - p_WQ.x(), xn[1] - p_WQ.y(), xn[2] - p_WQ.z(), vn[0] - v_WQ.x(),
-                 vn[1] - v_WQ.y(), vn[2] - v_WQ.z(), an.rest_m, an.ks, an.kd, fx, fy, fz);
-    double* fn = f + 3 * an.node;
-    fn[0] += fx;
-    fn[1] += fy;
-    fn[2] += fz;
-  }
+  const Anchor* anchors = model.anchors.data();
+  const std::size_t count = model.anchors.size();
+  std::size_t k = 0;
+#if defined(__SSE2__)
+  for (; k + 1 < count; k += 2) add_anchor_pair(anchors[k], anchors[k + 1], bodies, x, v, f);
+#endif
+  for (; k < count; ++k) add_anchor(anchors[k], bodies, x, v, f);
 }
 
 void compute_net_forces(const SkinModel& model, const AllBodyKinematics& bodies, const double* x,

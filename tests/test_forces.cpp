@@ -175,6 +175,57 @@ TEST(Forces, PairedKernelMatchesTheScalarLawBitwise) {
   }
 }
 
+// The same for anchors, paired like springs: on a moving mandible (rotating and
+// translating, so the anchor points have velocities), with neighbouring anchors on one
+// node, a node sitting on its anchor point (zero length) and a NaN node.
+TEST(Forces, PairedAnchorKernelMatchesTheScalarLawBitwise) {
+  RandomLattice L = random_lattice(20, 0, 9, true);
+  const int n = L.model.node_count();
+  SinusoidalMotionSpec spec;
+  spec.amplitude_rad = 0.3;
+  spec.translation_W = Vec3(0.002, -0.004, 0.001);
+  spec.pivot_W = Vec3(0.0, 0.01, -0.08);
+  AllBodyKinematics bodies;
+  SinusoidalMotion(spec).kinematics(0.13, bodies);
+  for (std::size_t k = 0; k < L.model.anchors.size(); k += 2) {
+    L.model.anchors[k].body = BodyId::kMandible;
+  }
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-0.05, 0.05);
+  for (int k = 0; k < 6; ++k) {  // three nodes with two anchors side by side
+    L.model.anchors.push_back(Anchor{1 + k / 2, k % 2 ? BodyId::kSkull : BodyId::kMandible,
+                                     Vec3(u(rng), u(rng), u(rng)), 0.01, 40.0, 0.3});
+  }
+  const Anchor& on_point = L.model.anchors.back();
+  L.x.segment<3>(3 * on_point.node) = bodies[2].point_position(on_point.p_BQ);  // zero length
+  L.model.anchors.push_back(Anchor{5, BodyId::kMandible, Vec3(0.01, 0.0, 0.0), 0.0, 40.0, 0.3});
+  L.x[3 * 5 + 2] = std::numeric_limits<double>::quiet_NaN();
+  L.model.anchors.push_back(Anchor{6, BodyId::kWorld, Vec3(0.0, 0.02, 0.0), 0.0, 40.0, 0.3});
+  for (int parity = 0; parity < 2; ++parity) {  // odd and even anchor counts
+    if (parity == 1) L.model.anchors.pop_back();
+    finalize_skin_model(L.model);
+    Eigen::VectorXd f = Eigen::VectorXd::Zero(3 * n), sum = Eigen::VectorXd::Zero(3 * n);
+    add_anchor_forces(L.model, bodies, L.x.data(), L.v.data(), f.data());
+    SkinModel one = L.model;
+    for (const Anchor& a : L.model.anchors) {
+      one.anchors = {a};
+      Eigen::VectorXd fk = Eigen::VectorXd::Zero(3 * n);
+      add_anchor_forces(one, bodies, L.x.data(), L.v.data(), fk.data());
+      sum += fk;
+    }
+    for (int i = 0; i < 3 * n; ++i) {
+      if (std::isnan(f[i]) || std::isnan(sum[i])) {
+        EXPECT_TRUE(std::isnan(f[i]) && std::isnan(sum[i])) << "component " << i;
+        continue;
+      }
+      EXPECT_EQ(std::memcmp(&f[i], &sum[i], sizeof(double)), 0)
+          << "component " << i << ": " << f[i] << " vs " << sum[i] << " (parity " << parity << ")";
+    }
+    EXPECT_TRUE(std::isnan(f[3 * 5 + 2]));
+    EXPECT_GT(f.segment<3>(3 * 1).norm(), 0.0);
+  }
+}
+
 TEST(Forces, DampingNeverAddsEnergy) {
   for (unsigned seed = 1; seed <= 20; ++seed) {
     RandomLattice L = random_lattice(15, 40, seed, true);
