@@ -57,9 +57,8 @@ inline void add_spring(const Spring& s, const double* x, const double* v, double
 // One anchor's force added to f at its node (the scalar law).
 inline void add_anchor(const Anchor& an, const AllBodyKinematics& bodies, const double* x,
                        const double* v, double* f) {
-  const BodyKinematics& body = bodies[static_cast<int>(an.body)];
-  const Vec3 p_WQ = body.point_position(an.p_BQ);
-  const Vec3 v_WQ = body.point_velocity(an.p_BQ);
+  Vec3 p_WQ, v_WQ;
+  bodies[static_cast<int>(an.body)].point_motion(an.p_BQ, p_WQ, v_WQ);
   const double* xn = x + 3 * an.node;
   const double* vn = v + 3 * an.node;
   double fx, fy, fz;
@@ -162,8 +161,9 @@ inline void add_anchor_pair(const Anchor& a0, const Anchor& a1, const AllBodyKin
                             const double* x, const double* v, double* f) {
   const BodyKinematics& body0 = bodies[static_cast<int>(a0.body)];
   const BodyKinematics& body1 = bodies[static_cast<int>(a1.body)];
-  const Vec3 p_WQ0 = body0.point_position(a0.p_BQ), v_WQ0 = body0.point_velocity(a0.p_BQ);
-  const Vec3 p_WQ1 = body1.point_position(a1.p_BQ), v_WQ1 = body1.point_velocity(a1.p_BQ);
+  Vec3 p_WQ0, v_WQ0, p_WQ1, v_WQ1;
+  body0.point_motion(a0.p_BQ, p_WQ0, v_WQ0);
+  body1.point_motion(a1.p_BQ, p_WQ1, v_WQ1);
   const PairDiff l = pair_difference(x + 3 * a0.node, p_WQ0.data(), x + 3 * a1.node, p_WQ1.data());
   const PairDiff w = pair_difference(v + 3 * a0.node, v_WQ0.data(), v + 3 * a1.node, v_WQ1.data());
   const __m128d c = pair_coefficient(l, w, _mm_set_pd(a1.rest_m, a0.rest_m),
@@ -236,9 +236,8 @@ void compute_node_forces(const SkinModel& model, const NodeIncidence& inc,
     }
     for (int e = inc.anchor_start[i]; e < inc.anchor_start[i + 1]; ++e) {
       const Anchor& an = model.anchors[inc.anchor_index[e]];
-      const BodyKinematics& body = bodies[static_cast<int>(an.body)];
-      const Vec3 p_WQ = body.point_position(an.p_BQ);
-      const Vec3 v_WQ = body.point_velocity(an.p_BQ);
+      Vec3 p_WQ, v_WQ;
+      bodies[static_cast<int>(an.body)].point_motion(an.p_BQ, p_WQ, v_WQ);
       double sx, sy, sz;
       spring_force(xi[0] - p_WQ.x(), xi[1] - p_WQ.y(), xi[2] - p_WQ.z(), vi[0] - v_WQ.x(),
                    vi[1] - v_WQ.y(), vi[2] - v_WQ.z(), an.rest_m, an.ks, an.kd, sx, sy, sz);

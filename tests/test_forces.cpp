@@ -201,6 +201,15 @@ TEST(Forces, PairedAnchorKernelMatchesTheScalarLawBitwise) {
   L.model.anchors.push_back(Anchor{5, BodyId::kMandible, Vec3(0.01, 0.0, 0.0), 0.0, 40.0, 0.3});
   L.x[3 * 5 + 2] = std::numeric_limits<double>::quiet_NaN();
   L.model.anchors.push_back(Anchor{6, BodyId::kWorld, Vec3(0.0, 0.02, 0.0), 0.0, 40.0, 0.3});
+  // point_motion, which both paths use, is bit for bit point_position and point_velocity.
+  for (const Anchor& a : L.model.anchors) {
+    Vec3 p_WQ, v_WQ;
+    const BodyKinematics& body = bodies[static_cast<int>(a.body)];
+    body.point_motion(a.p_BQ, p_WQ, v_WQ);
+    const Vec3 p = body.point_position(a.p_BQ), v = body.point_velocity(a.p_BQ);
+    EXPECT_EQ(std::memcmp(p_WQ.data(), p.data(), sizeof(p)), 0);
+    EXPECT_EQ(std::memcmp(v_WQ.data(), v.data(), sizeof(v)), 0);
+  }
   for (int parity = 0; parity < 2; ++parity) {  // odd and even anchor counts
     if (parity == 1) L.model.anchors.pop_back();
     finalize_skin_model(L.model);

@@ -41,6 +41,13 @@ struct BodyKinematics {
   Vec3 point_position(const Vec3& p_BQ) const { return X_WB * p_BQ; }
   /// Velocity in W of a point fixed in B: v_WBo + w_WB x (R_WB p_BQ).
   Vec3 point_velocity(const Vec3& p_BQ) const { return v_WBo + w_WB.cross(X_WB.linear() * p_BQ); }
+  /// Both at once, R_WB p_BQ formed once: bit for bit point_position and point_velocity
+  /// (Forces.PairedAnchorKernelMatchesTheScalarLawBitwise).
+  void point_motion(const Vec3& p_BQ, Vec3& p_WQ, Vec3& v_WQ) const {
+    const Vec3 r_W = X_WB.linear() * p_BQ;  // Bo to Q, in W
+    p_WQ = r_W + X_WB.translation();
+    v_WQ = v_WBo + w_WB.cross(r_W);
+  }
 };
 
 using AllBodyKinematics = std::array<BodyKinematics, kBodyCount>;
