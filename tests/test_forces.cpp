@@ -4,6 +4,7 @@
 #include "jawsim/forces.hpp"
 #include "jawsim/integrator.hpp"
 #include "jawsim/lattice_builders.hpp"
+#include "jawsim/node_incidence.hpp"
 
 #include <gtest/gtest.h>
 
@@ -232,6 +233,47 @@ TEST(Forces, PairedAnchorKernelMatchesTheScalarLawBitwise) {
     }
     EXPECT_TRUE(std::isnan(f[3 * 5 + 2]));
     EXPECT_GT(f.segment<3>(3 * 1).norm(), 0.0);
+  }
+}
+
+// compute_node_forces (the sleeping lattice's path: node by node over its incident springs
+// and anchors, two at a time) against compute_net_forces (spring by spring) on a moving
+// mandible: the same net force at every node asked for, to rounding, and no other entry
+// written. Node valences vary, so odd and even incidence counts both occur.
+TEST(Forces, NodeForcesMatchTheWholeLattice) {
+  RandomLattice L = random_lattice(40, 140, 21, true);
+  for (std::size_t k = 0; k < L.model.anchors.size(); k += 2) {
+    L.model.anchors[k].body = BodyId::kMandible;
+  }
+  L.model.anchors.push_back(Anchor{0, BodyId::kSkull, Vec3(0.01, 0.02, 0.0), 0.0, 30.0, 0.2});
+  L.model.gravity = Vec3(0.0, -9.81, 0.0);
+  L.model.node_damping = 0.03;
+  finalize_skin_model(L.model);
+  SinusoidalMotionSpec spec;
+  spec.amplitude_rad = 0.25;
+  spec.translation_W = Vec3(0.0, -0.003, 0.002);
+  AllBodyKinematics bodies;
+  SinusoidalMotion(spec).kinematics(0.21, bodies);
+  const int n = L.model.node_count();
+  Eigen::VectorXd whole(3 * n);
+  compute_net_forces(L.model, bodies, L.x.data(), L.v.data(), whole.data());
+  const NodeIncidence inc(L.model);
+  std::vector<int> nodes;
+  for (int i = 0; i < n; i += 3) nodes.push_back(i);
+  const double sentinel = 12345.0;
+  Eigen::VectorXd f = Eigen::VectorXd::Constant(3 * n, sentinel);
+  compute_node_forces(L.model, inc, bodies, nodes.data(), nodes.size(), L.x.data(), L.v.data(),
+                      f.data());
+  const double scale = whole.cwiseAbs().maxCoeff();
+  ASSERT_GT(scale, 1.0);
+  for (int i = 0; i < n; ++i) {
+    for (int d = 0; d < 3; ++d) {
+      if (i % 3 == 0) {
+        EXPECT_NEAR(f[3 * i + d], whole[3 * i + d], 1e-13 * scale) << "node " << i;
+      } else {
+        EXPECT_EQ(f[3 * i + d], sentinel) << "node " << i << " was not asked for";
+      }
+    }
   }
 }
 
