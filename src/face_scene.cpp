@@ -23,18 +23,11 @@ FaceMeshSource read_source(const JsonReader& r, const fs::path& scene_dir) {
   src.mesh_file = resolve(r, "mesh", scene_dir, asset_dir() / "meshes" / "face.glb");
   src.regions_file = resolve(r, "regions_file", scene_dir, {});
   if (auto how = r.find("regions")) {
-    const std::string name = how->as_string();
-    if (name == "auto")
-      src.regions = RegionSource::kAuto;
-    else if (name == "skin_weights")
-      src.regions = RegionSource::kSkinWeights;
-    else if (name == "sidecar")
-      src.regions = RegionSource::kSidecar;
-    else if (name == "parting_plane")
-      src.regions = RegionSource::kPartingPlane;
-    else
-      how->fail("unknown region source '" + name +
-                "' (expected auto, skin_weights, sidecar or parting_plane)");
+    src.regions = how->as_choice<RegionSource>("region source",
+                                               {{"auto", RegionSource::kAuto},
+                                                {"skin_weights", RegionSource::kSkinWeights},
+                                                {"sidecar", RegionSource::kSidecar},
+                                                {"parting_plane", RegionSource::kPartingPlane}});
   }
   if (auto plane = r.find("parting_plane")) {
     plane->expect_object({"point_m", "normal"});
@@ -61,13 +54,8 @@ FaceSkinParams read_params(const JsonReader& r, const Vec3& gravity) {
   p.anchor_kd = r.number("anchor_kd", p.anchor_kd, Range::kNonNegative);
   p.blend_width_m = r.number("blend_width_m", p.blend_width_m, Range::kPositive);
   if (auto path = r.find("blend_path")) {
-    const std::string name = path->as_string();
-    if (name == "arc")
-      p.blend_path = BlendPath::kArc;
-    else if (name == "chord")
-      p.blend_path = BlendPath::kChord;
-    else
-      path->fail("unknown blend path '" + name + "' (expected arc or chord)");
+    p.blend_path = path->as_choice<BlendPath>(
+        "blend path", {{"arc", BlendPath::kArc}, {"chord", BlendPath::kChord}});
   }
   p.lip_seal_ks = r.number("lip_seal_ks", p.lip_seal_ks, Range::kNonNegative);
   p.lip_seal_max_gap_m = r.number("lip_seal_max_gap_m", p.lip_seal_max_gap_m, Range::kPositive);

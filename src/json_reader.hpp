@@ -10,6 +10,7 @@
 #include <initializer_list>
 #include <optional>
 #include <string>
+#include <utility>
 
 namespace jawsim {
 
@@ -46,6 +47,20 @@ class JsonReader {
   bool as_bool() const;
   std::string as_string() const;
   Vec3 as_vec3() const;
+  /// This string as the value paired with it in `choices`; any other string fails with
+  /// "unknown <what> '<name>' (expected a, b or c)", the names in the order given.
+  template <typename T>
+  T as_choice(const char* what, std::initializer_list<std::pair<const char*, T>> choices) const {
+    const std::string name = as_string();
+    std::string expected;
+    std::size_t k = 0;
+    for (const auto& [choice, value] : choices) {
+      if (name == choice) return value;
+      expected += (k == 0 ? "" : k + 1 == choices.size() ? " or " : ", ") + std::string(choice);
+      ++k;
+    }
+    fail("unknown " + std::string(what) + " '" + name + "' (expected " + expected + ")");
+  }
 
   double number(const char* key, double fallback, Range range = Range::kAny) const;
   int integer(const char* key, int fallback, int min_value, int max_value) const;

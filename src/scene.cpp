@@ -228,13 +228,8 @@ void read_grid_lattice(const JsonReader& r, SkinState& s0, SkinModel& model) {
 void read_skin(const JsonReader& r, Scene& scene, SkinModel& model, const Vec3& gravity) {
   r.expect_object({"lattice", "grid", "face", "backend"});
   if (auto b = r.find("backend")) {
-    const std::string name = b->as_string();
-    if (name == "lattice")
-      scene.skin_backend = SkinBackend::kLattice;
-    else if (name == "bullet")
-      scene.skin_backend = SkinBackend::kBullet;
-    else
-      b->fail("unknown skin backend '" + name + "' (expected lattice or bullet)");
+    scene.skin_backend = b->as_choice<SkinBackend>(
+        "skin backend", {{"lattice", SkinBackend::kLattice}, {"bullet", SkinBackend::kBullet}});
   }
   const int kinds = (r.has("lattice") ? 1 : 0) + (r.has("grid") ? 1 : 0) + (r.has("face") ? 1 : 0);
   if (kinds != 1) r.fail("give exactly one of 'lattice', 'grid' or 'face'");
@@ -284,24 +279,14 @@ OutputConfig read_output(const JsonReader& r, double duration_s) {
   o.render_width = r.integer("render_width", o.render_width, 16, 4096);
   o.render_height = r.integer("render_height", o.render_height, 16, 4096);
   if (auto v = r.find("render_view")) {
-    const std::string name = v->as_string();
-    if (name == "front")
-      o.render_view = RenderView::kFront;
-    else if (name == "three_quarter")
-      o.render_view = RenderView::kThreeQuarter;
-    else
-      v->fail("unknown view '" + name + "' (expected front or three_quarter)");
+    o.render_view = v->as_choice<RenderView>(
+        "view", {{"front", RenderView::kFront}, {"three_quarter", RenderView::kThreeQuarter}});
   }
   if (auto k = r.find("render_skin")) {
-    const std::string name = k->as_string();
-    if (name == "opaque")
-      o.render_skin = RenderSkin::kOpaque;
-    else if (name == "translucent")
-      o.render_skin = RenderSkin::kTranslucent;
-    else if (name == "wireframe")
-      o.render_skin = RenderSkin::kWireframe;
-    else
-      k->fail("unknown skin style '" + name + "' (expected opaque, translucent or wireframe)");
+    o.render_skin =
+        k->as_choice<RenderSkin>("skin style", {{"opaque", RenderSkin::kOpaque},
+                                                {"translucent", RenderSkin::kTranslucent},
+                                                {"wireframe", RenderSkin::kWireframe}});
   }
   if (auto k = r.find("key_frame_s")) {
     o.key_frame_s = k->as_number(Range::kNonNegative);
@@ -330,9 +315,8 @@ std::string trace_too_large(const Scene& scene) {
   const double rows = static_cast<double>(scene.skin->node_count()) * scene.frame_count();
   if (rows <= kMaxTraceRows) return {};
   return "a trace of " + std::to_string(scene.skin->node_count()) + " nodes x " +
-         std::to_string(scene.frame_count()) + " frames has " + str(rows) +
-         " rows (about " + str(rows * 80e-9) + " GB), more than the limit of " +
-         str(kMaxTraceRows);
+         std::to_string(scene.frame_count()) + " frames has " + str(rows) + " rows (about " +
+         str(rows * 80e-9) + " GB), more than the limit of " + str(kMaxTraceRows);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // spanned), closed lips while chewing, the sleeping-skin bound, and seam welding.
 
 #include "jawsim/blend_frames.hpp"
+#include "jawsim/errors.hpp"
 #include "jawsim/face_mesh.hpp"
 #include "jawsim/forces.hpp"
 #include "jawsim/simulation.hpp"
@@ -65,6 +66,20 @@ double max_displacement(const SkinState& a, const SkinState& b) {
   double d = 0.0;
   for (int i = 0; i < a.node_count(); ++i) d = std::max(d, (a.x(i) - b.x(i)).norm());
   return d;
+}
+
+// skin.face.regions names one of four sources; anything else is refused with all four.
+TEST(FaceScene, AnUnknownRegionSourceIsRefusedWithTheChoices) {
+  json j = kinematic_face(0.0, 0.0, 0.1);
+  j["skin"]["face"]["regions"] = "vertex_colours";
+  try {
+    parse_scene(j.dump(), "s.json");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "s.json: skin.face.regions: unknown region source 'vertex_colours' (expected auto, "
+              "skin_weights, sidecar or parting_plane)");
+  }
 }
 
 TEST(FaceScene, StaticJawWithoutGravityKeepsTheRestShape) {

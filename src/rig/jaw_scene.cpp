@@ -335,13 +335,8 @@ ChewSpec read_chew(const JsonReader& r, const JawRigSpec& spec) {
   }
   s.closed_rad = r.number("closed_deg", -1.0) * kDeg;
   double side = 1.0;  // the subject's left is +X
-  if (auto sr = r.find("side")) {
-    const std::string name = sr->as_string();
-    if (name == "right")
-      side = -1.0;
-    else if (name != "left")
-      sr->fail("unknown side '" + name + "' (expected left or right)");
-  }
+  if (auto sr = r.find("side"))
+    side = sr->as_choice<double>("side", {{"left", 1.0}, {"right", -1.0}});
   const double lateral_m = r.number("lateral_mm", 5.5, Range::kNonNegative) * kMm;  // Hannam
   const double bennett_m = r.number("bennett_mm", 1.0, Range::kNonNegative) * kMm;
   if (bennett_m > lateral_m) {
