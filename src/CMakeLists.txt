@@ -44,7 +44,7 @@ add_custom_command(
 add_custom_target(jawsim_layering DEPENDS "${CMAKE_CURRENT_BINARY_DIR}/layering.stamp")
 
 jawsim_add_stage(base)
-jawsim_add_stage(lattice PUBLIC Eigen3::Eigen PRIVATE CHOLMOD::CHOLMOD)
+jawsim_add_stage(lattice PUBLIC Eigen3::Eigen PRIVATE CHOLMOD::CHOLMOD ${CMAKE_DL_LIBS})
 jawsim_add_stage(mesh PRIVATE assimp::assimp nlohmann_json::nlohmann_json)
 jawsim_add_stage(face PRIVATE nlohmann_json::nlohmann_json)
 jawsim_add_stage(rig PRIVATE PkgConfig::BULLET)

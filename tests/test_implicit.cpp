@@ -13,6 +13,7 @@
 #include <Eigen/Eigenvalues>
 
 #include <cmath>
+#include <filesystem>
 #include <random>
 
 namespace jawsim {
@@ -340,6 +341,37 @@ TEST(NewtonMatrix, SolversAgree) {
   }
   EXPECT_LT((y_ldlt - y_cg).norm(), 1e-7 * y_ldlt.norm());
   EXPECT_LT((y_ldlt - y_cholmod).norm(), 1e-10 * y_ldlt.norm());
+}
+
+// Threads of this process, from /proc/self/task (Linux).
+int thread_count() {
+  int n = 0;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc/self/task")) {
+    (void)entry;
+    ++n;
+  }
+  return n;
+}
+
+// Debian's CHOLMOD runs its supernodal loops on a team of four OpenMP threads once a
+// supernode is large; on a face-sized matrix that cost a quarter of a chew run in futex
+// wake-ups. A jawsim run is one thread: factorizing and solving a 60 x 60 lattice (whose
+// separators make supernodes far above CHOLMOD's threshold) must start no thread.
+TEST(NewtonMatrix, CholmodStaysOnTheCallingThread) {
+  GridLatticeSpec g;
+  g.nx = 60;
+  g.ny = 60;
+  g.anchor_ks = 0.5;
+  g.bending = true;
+  SkinState s;
+  const SkinModel m = make_grid_lattice(g, &s);
+  const int before = thread_count();
+  NewtonMatrix A(m, LinearSolverKind::kCholmod);
+  A.assemble(AllBodyKinematics{}, s.x_W.data(), s.v_W.data(), 1.0, 1e-3, 1e-6);
+  ASSERT_TRUE(A.factorize());
+  Eigen::VectorXd b = Eigen::VectorXd::Ones(s.x_W.size()), y(b.size());
+  ASSERT_TRUE(A.solve(b, y));
+  EXPECT_EQ(thread_count(), before);
 }
 
 // A vertical chain of N nodes below a zero-rest anchor at the origin, under gravity: the

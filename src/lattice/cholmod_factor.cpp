@@ -1,6 +1,7 @@
 #include "cholmod_factor.hpp"
 
 #include <cholmod.h>
+#include <dlfcn.h>
 
 #include <atomic>
 #include <cstdlib>
@@ -33,6 +34,20 @@ void install_counting_allocator() {
   SuiteSparse_config.free_func = std::free;
 }
 
+// Debian's CHOLMOD is built with OpenMP and hard-codes num_threads(4) in its supernodal
+// loops, so OMP_NUM_THREADS does not reach it. On the matrices of a face (a few thousand
+// nodes) the loops are far too short for threads: measured on chew.json, the team's futex
+// wake-ups cost 1.4 s of system time in a 5.5 s run and saved nothing. Setting the OpenMP
+// max-active-levels ICV to 0 makes every parallel region run on the calling thread, which is
+// the one-thread contract of a jawsim run. The symbol is looked up rather than linked, so a
+// CHOLMOD built without OpenMP (no libgomp in the process) needs nothing.
+void keep_cholmod_on_the_calling_thread() {
+  using SetLevels = void (*)(int);
+  if (void* symbol = dlsym(RTLD_DEFAULT, "omp_set_max_active_levels")) {
+    reinterpret_cast<SetLevels>(symbol)(0);
+  }
+}
+
 }  // namespace
 
 long long CholmodFactor::allocations() {
@@ -50,7 +65,8 @@ struct CholmodFactor::Impl {
 
 CholmodFactor::CholmodFactor(const SparseMatrix& upper) : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
-  static const bool installed = (install_counting_allocator(), true);
+  static const bool installed =
+      (install_counting_allocator(), keep_cholmod_on_the_calling_thread(), true);
   (void)installed;
   cholmod_start(&m.common);
   m.common.print = 0;  // no messages on stdout
