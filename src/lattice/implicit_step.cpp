@@ -19,20 +19,30 @@
 // soft linearisation overshoots. Convergence test (Hairer & Wanner, RADAU5): with the
 // contraction theta = |dx_k| / |dx_{k-1}| and eta = theta / (1 - theta), the remaining
 // error is about eta |dx_k|; the first iteration uses the last step's eta^0.8. Norm: the
-// largest position increment gamma |dv| over the tolerance (newton_tol_m, and in adaptive
-// runs a tenth of atol + rtol |x|), so 1 means "converged".
+// RMS over nodes of the position increment gamma |dv| over the tolerance (newton_tol_m,
+// and in adaptive runs a tenth of atol + rtol |x|), so 1 means "converged", the same
+// kind of norm as the accuracy asked of a run (mm RMS over nodes). It is guarded by the
+// largest single increment: no node's remaining error estimate above kNodeGuard
+// tolerances. Why RMS: with the largest increment as the norm, on chew.json one node at
+// a time (at the lips or the mouth corner, where compressed springs make the clamped
+// matrix much stiffer than the true Jacobian in a local mode) held whole steps at
+// theta = 0.8 to 0.95 for up to 30 iterations after every other node had converged.
 //
 // Reuse rule (modified Newton): a Cholesky factorization (ldlt, cholmod) is kept across
-// iterations and steps while it converges, since one costs about 40 solves with a force
-// evaluation each on the default face (CHOLMOD). It is redone at the current iterate,
-// before moving, when the step's gamma differs from the factored one by more than 20 %,
-// when an old factorization's increment grows (theta > 1) or its full step does not
-// lower |r|, and after a damped (line-searched) step. A slow contraction alone is no
-// reason: on chew.json refactoring at theta > 0.9 as well made 27 % more
-// factorizations for the same steps; newton_max_iterations bounds the iteration. An
-// attempt that fails with an old factorization is retried once with a new one. CG makes
-// a new matrix every iteration (assembly costs about a force evaluation): full, inexact
-// Newton. A matrix made at the current iterate that finds no descent fails the attempt.
+// iterations and steps while it converges, since one costs about 14 solves with a force
+// evaluation each on the default face (CHOLMOD, measured in a chew.json run). It is
+// redone at the current iterate, before moving, when the step's gamma differs from the
+// factored one by more than 20 %, when an old factorization's increment grows
+// (theta > 1) or its full step does not lower |r|, after a damped (line-searched) step,
+// and when the contraction predicts more than kMaxPredictedIterations further
+// iterations to convergence, log(eta |dx_k|) / log(1 / theta): a slow rate then costs
+// more solves than a factorization does (chew.json, BDF2 at 1/60 s: 756 iterations and
+// 39 factorizations without this rule and the RMS norm, 404 and 29 with both, the skin
+// within the same 0.05 mm RMS of the converged reference). newton_max_iterations
+// bounds the iteration. An attempt that fails with an old factorization is retried once
+// with a new one. CG makes a new matrix every iteration (assembly costs about a force
+// evaluation): full, inexact Newton. A matrix made at the current iterate that finds no
+// descent fails the attempt.
 //
 // Error estimate (adaptive): Milne's device, the corrector against an explicit
 // predictor of the same order. Backward Euler against x_n + h v_n (explicit Euler):
@@ -56,10 +66,21 @@ namespace jawsim {
 
 namespace {
 
-constexpr double kGammaChange = 0.2;   // refactor when gamma moved more than this
-constexpr double kBdf2MaxRatio = 2.0;  // omega cap (zero-stable below 1 + sqrt 2)
-constexpr double kNewtonKappa = 0.1;   // adaptive: Newton error below 0.1 x tolerance
-constexpr int kMaxHalvings = 8;        // line search: smallest step 1/256 of Newton's
+constexpr double kGammaChange = 0.2;             // refactor when gamma moved more than this
+constexpr double kBdf2MaxRatio = 2.0;            // omega cap (zero-stable below 1 + sqrt 2)
+constexpr double kNewtonKappa = 0.1;             // adaptive: Newton error below 0.1 x tolerance
+constexpr int kMaxHalvings = 8;                  // line search: smallest step 1/256 of Newton's
+constexpr double kNodeGuard = 10.0;              // no node's remaining error above 10 tolerances
+constexpr double kMaxPredictedIterations = 4.0;  // beyond: refactor (the reuse rule)
+
+// Iterations until eta |dx| <= 1 at the contraction theta = eta / (1 + eta), from the
+// current scaled increment `norm` (Hairer & Wanner's estimate, geometric decrease).
+double predicted_iterations(double eta, double norm) {
+  if (!(eta < 1e9)) return 1e9;  // not contracting
+  const double theta = eta / (1.0 + eta);
+  if (!(theta > 0.0) || eta * norm <= 1.0) return 0.0;
+  return std::log(eta * norm) / -std::log(theta);
+}
 
 std::string format(const char* fmt, double a, double b) {
   char buf[200];
@@ -217,11 +238,19 @@ bool Integrator::implicit_attempt_once(const SkinState& state, const BodyMotion&
     }
     return 0.5 * kinetic + phi + 0.5 * g * dissipation;
   };
-  // The largest position increment gamma |delta| over its tolerance.
+  // The position increment gamma |delta| over its tolerance: RMS over nodes (returned)
+  // and the largest component (in largest_increment, for the node guard).
+  double largest_increment = 0.0;
+  const double nodes = std::max(1, model_.node_count());
   auto scaled_increment = [&]() {
-    double norm = 0.0;
-    for (int d = 0; d < n3; ++d) norm = std::max(norm, std::abs(gamma * w.delta[d]) / tolerance(d));
-    return norm;
+    double largest = 0.0, sum = 0.0;
+    for (int d = 0; d < n3; ++d) {
+      const double e = std::abs(gamma * w.delta[d]) / tolerance(d);
+      largest = std::max(largest, e);
+      sum += e * e;
+    }
+    largest_increment = largest;
+    return std::sqrt(sum / nodes);
   };
   auto solve_newton_system = [&]() {
     ++stats_.linear_solves;
@@ -297,7 +326,7 @@ bool Integrator::implicit_attempt_once(const SkinState& state, const BodyMotion&
     } else {
       eta = std::pow(std::max(w.eta, 1e-16), 0.8);
     }
-    if (eta * norm <= 1.0 || norm <= 1e-3) {
+    if ((eta * norm <= 1.0 && eta * largest_increment <= kNodeGuard) || norm <= 1e-3) {
       w.eta = eta;
       err = 0.0;
       if (config_.adaptive) {
@@ -313,8 +342,12 @@ bool Integrator::implicit_attempt_once(const SkinState& state, const BodyMotion&
       return true;
     }
     norm_previous = norm;
-    // Next iteration's matrix: CG always takes a new one.
+    // Next iteration's matrix: CG always takes a new one; an old factorization is
+    // replaced when its rate predicts more iterations than a factorization costs.
     if (cheap_matrix) {
+      if (!refactor_here()) return false;
+    } else if (predicted_iterations(eta, norm) > kMaxPredictedIterations) {
+      norm_previous = 0.0;  // a new matrix, a new rate
       if (!refactor_here()) return false;
     }
   }
