@@ -3,6 +3,7 @@
 // solution, the methods' stability functions, finite differences of the force law,
 // a hanging chain's analytic extension.
 
+#include "jawsim/lattice/anchor_transport.hpp"
 #include "jawsim/lattice/forces.hpp"
 #include "jawsim/lattice/integrator.hpp"
 #include "jawsim/lattice/lattice_builders.hpp"
@@ -419,6 +420,86 @@ TEST(StaticNewton, HangingChainMatchesItsAnalyticExtension) {
     EXPECT_NEAR(s.x_W[3 * k + 1], y, 1e-9) << "node " << k;
     EXPECT_NEAR(s.x_W[3 * k], 0.0, 1e-9) << "node " << k;
   }
+}
+
+// A node on one body moves rigidly with it; a node shared by two moves by the blend of
+// their motions weighted by its anchor stiffness on each; world anchors add nothing.
+TEST(AnchorTransport, CarriesNodesWithTheirBodiesBlendedByStiffness) {
+  SkinModel model;
+  model.mass_kg = {1e-3, 1e-3, 1e-3};
+  auto anchor = [](int node, BodyId body, double ks) {
+    Anchor a;
+    a.node = node;
+    a.body = body;
+    a.ks = ks;
+    return a;
+  };
+  model.anchors = {anchor(0, BodyId::kMandible, 2.0), anchor(1, BodyId::kSkull, 1.0),
+                   anchor(1, BodyId::kMandible, 3.0), anchor(2, BodyId::kWorld, 1.0),
+                   anchor(2, BodyId::kMandible, 1.0)};
+  finalize_skin_model(model);
+  AllBodyKinematics from{}, to{};
+  from[2].X_WB = Eigen::Translation3d(0.0, 0.01, 0.0) * Eigen::AngleAxisd(0.1, Vec3::UnitY());
+  to[2].X_WB = Eigen::Translation3d(0.002, -0.004, 0.03) * Eigen::AngleAxisd(-0.4, Vec3::UnitX());
+  to[1].X_WB = Eigen::Translation3d(0.0, 0.0, 0.001);  // the skull moved too
+  Eigen::VectorXd x(9);
+  x << 0.01, -0.05, 0.09, -0.03, -0.02, 0.08, 0.0, 0.01, 0.1;
+  const Eigen::VectorXd x0 = x;
+  const AnchorTransport transport(model);
+  EXPECT_EQ(transport.share_count(), 4u);
+  transport.apply(from, to, x.data());
+  const Iso3 T_M = to[2].X_WB * from[2].X_WB.inverse();
+  const Iso3 T_S = to[1].X_WB * from[1].X_WB.inverse();
+  const Vec3 p0 = x0.segment<3>(0), p1 = x0.segment<3>(3), p2 = x0.segment<3>(6);
+  EXPECT_LT((x.segment<3>(0) - T_M * p0).norm(), 1e-15);
+  EXPECT_LT((x.segment<3>(3) - (p1 + 0.25 * (T_S * p1 - p1) + 0.75 * (T_M * p1 - p1))).norm(),
+            1e-15);
+  EXPECT_LT((x.segment<3>(6) - (p2 + 0.5 * (T_M * p2 - p2))).norm(), 1e-15);
+}
+
+// Rigid motion maps an equilibrium without gravity to an equilibrium: a sheet hanging on
+// the mandible alone, solved at one pose and then at a rotated one, needs no Newton
+// iteration at the second, because the solve starts from the carried skin; and the
+// equilibrium it reports is the carried one.
+TEST(StaticNewton, CarriedEquilibriumNeedsNoIterationAtANewPose) {
+  GridLatticeSpec g;
+  g.nx = 6;
+  g.ny = 5;
+  g.anchor_ks = 0.8;
+  g.anchor_depth_m = 0.004;
+  g.bending = true;
+  g.upper_body = BodyId::kMandible;  // every node on the mandible
+  SkinState s;
+  const SkinModel model = make_grid_lattice(g, &s);
+  for (int i = 0; i < s.x_W.size(); ++i) s.x_W[i] += 2e-4 * std::sin(7.0 * i);  // off rest
+  IntegratorConfig c;
+  Integrator integ(model, c);
+  integ.reset(s);
+  RelaxConfig rc;
+  rc.solver = RestSolver::kNewton;
+  rc.force_tol_N = 1e-9;
+  SinusoidalMotionSpec spec;
+  spec.body = BodyId::kMandible;
+  spec.amplitude_rad = 0.3;
+  spec.pivot_W = Vec3(0.0, 0.05, -0.08);
+  spec.translation_W = Vec3(0.0, -0.004, 0.002);
+  const SinusoidalMotion motion(spec);
+  s.t_s = 0.0;
+  const RelaxResult first = integ.relax(s, motion, rc);
+  ASSERT_TRUE(first.converged);
+  EXPECT_GT(first.newton_iterations, 0);  // it did start off equilibrium
+  AllBodyKinematics at0, at1;
+  motion.kinematics(0.0, at0);
+  motion.kinematics(0.2, at1);
+  const Iso3 T = at1[2].X_WB * at0[2].X_WB.inverse();
+  Eigen::VectorXd carried = s.x_W;
+  for (int i = 0; i < model.node_count(); ++i) carried.segment<3>(3 * i) = T * s.x(i);
+  EXPECT_GT((carried - s.x_W).cwiseAbs().maxCoeff(), 1e-3);  // the pose did move the skin
+  s.t_s = 0.2;
+  const RelaxResult second = integ.relax(s, motion, rc);
+  ASSERT_TRUE(second.converged);
+  EXPECT_EQ(second.newton_iterations, 0);
+  EXPECT_LT((s.x_W - carried).cwiseAbs().maxCoeff(), 1e-12);
 }
 
 TEST(StaticNewton, CrumpledLatticeReachesEquilibrium) {

@@ -91,7 +91,9 @@ std::string format(const char* fmt, double a, double b) {
 }  // namespace
 
 ImplicitWorkspace::ImplicitWorkspace(const SkinModel& model, LinearSolverKind kind)
-    : matrix(model, kind), omega2_bound(std::pow(gershgorin_omega_max(model), 2)) {
+    : matrix(model, kind),
+      omega2_bound(std::pow(gershgorin_omega_max(model), 2)),
+      transport(model) {
   const Eigen::Index n3 = 3 * static_cast<Eigen::Index>(model.node_count());
   for (Eigen::VectorXd* b : {&x_hat, &v_hat, &x_new, &v_new, &x_pred, &force, &rhs, &delta,
                              &x_trial, &v_trial, &rhs_trial, &x_prev, &v_prev, &x_n}) {
@@ -121,6 +123,7 @@ bool Integrator::newton_refactor(double c_M, double c_D, double c_K, const doubl
   w.matrix.assemble(ws_.bodies, x, v, c_M, c_D, c_K);
   ++stats_.factorizations;
   w.factor_valid = w.matrix.factorize();
+  w.factor_static = false;  // solve_static marks its own
   return w.factor_valid;
 }
 
@@ -458,11 +461,19 @@ AdvanceResult Integrator::step_implicit_adaptive(SkinState& state, const BodyMot
 }
 
 // Static equilibrium: Newton on f(x) = 0 (the gradient of the potential energy is -f).
+//
+// Factorization reuse (modified Newton), the same idea as the dynamic steps': a frame's
+// pose moves the skin little from the last frame's equilibrium, so the last K (made at a
+// nearby point, kept across iterations and frames) usually still gives a good step for
+// one solve instead of a factorization (about 14 solves on the default face). An old
+// factorization's full step is taken when it lowers the largest net force; when it lowers
+// it by less than half (a slow rate), the next iteration refactors. When it does not
+// lower it, the step is dropped and K is made at the current point, with the line search.
 RelaxResult Integrator::solve_static(SkinState& state, const BodyMotion& bodies,
                                      const RelaxConfig& config) {
   ImplicitWorkspace& w = implicit();
-  w.factor_valid = false;  // the dynamic steps' matrix is not this one
   w.clear_history();
+  if (!w.factor_static) w.factor_valid = false;  // the dynamic steps' matrix is not this one
   RelaxResult res;
   const int n = model_.node_count();
   bodies.kinematics(state.t_s, ws_.bodies);
@@ -471,6 +482,9 @@ RelaxResult Integrator::solve_static(SkinState& state, const BodyMotion& bodies,
     b.v_WBo.setZero();
   }
   state.v_W.setZero();
+  if (w.bodies_static_valid) w.transport.apply(w.bodies_static, ws_.bodies, state.x_W.data());
+  w.bodies_static = ws_.bodies;
+  w.bodies_static_valid = true;
   auto max_force = [&](const Eigen::VectorXd& f) {
     double f2 = 0.0;
     for (int i = 0; i < n; ++i) f2 = std::max(f2, f.segment<3>(3 * i).squaredNorm());
@@ -498,22 +512,50 @@ RelaxResult Integrator::solve_static(SkinState& state, const BodyMotion& bodies,
       res.advance = stop_result(stop, clock_, state.t_s);
       break;
     }
-    while (!newton_refactor(mu, 0.0, 1.0, state.x_W.data(), state.v_W.data())) {
-      mu = (mu == 0.0) ? mu_start : 10.0 * mu;
-      if (!(mu < 1e12 * mu_start)) break;
+    const bool fresh = !w.factor_valid;
+    if (fresh) {
+      while (!newton_refactor(mu, 0.0, 1.0, state.x_W.data(), state.v_W.data())) {
+        mu = (mu == 0.0) ? mu_start : 10.0 * mu;
+        if (!(mu < 1e12 * mu_start)) break;
+      }
+      if (!w.factor_valid) break;  // not converged, reported
+      w.factor_static = true;
     }
-    if (!w.factor_valid) break;  // not converged, reported
     ++res.steps;
     ++stats_.newton_iterations;
     ++stats_.linear_solves;
-    if (!w.matrix.solve(w.force, w.delta)) break;
+    if (!w.matrix.solve(w.force, w.delta)) {
+      if (fresh) break;
+      w.factor_valid = false;  // an old factorization failed: a new one
+      continue;
+    }
+    const double f0 = res.max_force_N;
+    if (!fresh) {  // an old K: its full step, or a new K at this point
+      w.x_new = state.x_W + w.delta;
+      compute_net_forces(model_, ws_.bodies, w.x_new.data(), state.v_W.data(), w.rhs.data());
+      ++stats_.force_evals;
+      const double f1 = max_force(w.rhs);
+      // Keep it while its rate theta = f1 / f0 reaches the tolerance within
+      // kMaxPredictedIterations more solves (the dynamic steps' rule); else refactor next.
+      const double theta = f1 / f0;
+      w.factor_valid =
+          std::isfinite(f1) && theta < 1.0 &&
+          (f1 < config.force_tol_N ||
+           std::log(f1 / config.force_tol_N) / -std::log(theta) <= kMaxPredictedIterations);
+      if (std::isfinite(f1) && f1 < f0) {
+        state.x_W.swap(w.x_new);
+        w.force.swap(w.rhs);
+        res.max_force_N = f1;
+      }
+      continue;
+    }
     // Backtracking (Armijo) on E along delta; slope dE = -f . delta.
     const double e0 = potential_energy(model_, ws_.bodies, state.x_W.data());
     const double slope = -w.force.dot(w.delta);
-    const double f0 = res.max_force_N;
     bool taken = false;
-    double alpha = 1.0;
-    for (int halving = 0; halving < 30 && !taken; ++halving, alpha *= 0.5) {
+    double alpha = 2.0;
+    for (int halving = 0; halving < 30 && !taken; ++halving) {
+      alpha *= 0.5;
       w.x_new = state.x_W + alpha * w.delta;
       const double e1 = potential_energy(model_, ws_.bodies, w.x_new.data());
       compute_net_forces(model_, ws_.bodies, w.x_new.data(), state.v_W.data(), w.rhs.data());
@@ -526,12 +568,13 @@ RelaxResult Integrator::solve_static(SkinState& state, const BodyMotion& bodies,
         taken = true;
       }
     }
-    if (!taken) break;  // no decrease along the direction: reported as not converged
+    if (!taken) break;  // no decrease along a fresh direction: reported as not converged
+    // A damped step was far from the solution: its K is no model of the next point's.
+    if (alpha < 1.0) w.factor_valid = false;
     mu = 0.0;
   }
   res.max_speed_mps = 0.0;
   res.newton_iterations = res.steps;
-  w.factor_valid = false;
   return res;
 }
 

@@ -2,6 +2,7 @@
 // Buffers and memory of the implicit methods (backward Euler, BDF2) and of the static
 // Newton solve: sized once for the lattice, so that a step allocates nothing.
 
+#include "jawsim/lattice/anchor_transport.hpp"
 #include "jawsim/lattice/newton_matrix.hpp"
 
 #include <Eigen/Core>
@@ -29,9 +30,14 @@ struct ImplicitWorkspace {
   double h_last = 0.0;        // the last accepted step
   // Factorization reuse (the rule in implicit_step.cpp).
   bool factor_valid = false;
+  bool factor_static = false;  // the factorization is the static solve's K + mu M
   double gamma_factored = 0.0;
   double eta = 1.0;           // Hairer's convergence-rate memory, theta / (1 - theta)
   double omega2_bound = 0.0;  // Gershgorin's omega_max^2, 1/s^2 (the static solve's mu scale)
+  // The static solve's start: the last solve's skin carried to the new pose.
+  AnchorTransport transport;
+  AllBodyKinematics bodies_static;  // the poses of the last static solve
+  bool bodies_static_valid = false;
 };
 
 }  // namespace jawsim

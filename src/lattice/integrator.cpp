@@ -118,7 +118,10 @@ void Integrator::reset(const SkinState& initial) {
   h_proposed_ = config_.dt_s;
   err_previous_ = 1e-4;
   a0_valid_ = false;
-  if (implicit_) implicit_->clear_history();
+  if (implicit_) {
+    implicit_->clear_history();
+    implicit_->bodies_static_valid = false;  // a new run: no last static pose to carry from
+  }
   clock_.start(config_.max_wall_s);
 }
 

@@ -1,0 +1,95 @@
+#!/usr/bin/env python3
+"""Rest mode's static Newton solve against pseudo-time relaxation on eat.json's frames.
+
+    python3 tools/rest_speedup.py [--jawsim build/bin/jawsim] [--scene assets/scenes/eat.json]
+                                  [--duration 1.5] [--force-tol 1e-4]
+
+Runs the scene in rest mode (each frame's static equilibrium, render off) with
+rest.solver "newton" and "relax" at the same rest.force_tol_N, and once more for a
+single frame to measure loading. Prints each solver's CPU time (user + system: this VM's
+cores are shared, and wall time moves with the load), the time spent on frames (run
+minus loading; it includes the jaw rig, the same in both), their ratio, the solvers'
+counters, and how far apart the two equilibria are (RMS over nodes, worst frame; both
+stop at the same force tolerance, so they should agree to well under 0.1 mm).
+"""
+
+import argparse
+import csv
+import json
+import math
+import os
+import subprocess
+import tempfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def run(jawsim, scene, out, trace):
+    cmd = [jawsim, "run", scene, "--out", out, "--no-render"] + (["--trace"] if trace else [])
+    p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    _, status, usage = os.wait4(p.pid, 0)
+    if os.waitstatus_to_exitcode(status) != 0:
+        raise SystemExit(f"{' '.join(cmd)} failed with exit {os.waitstatus_to_exitcode(status)}")
+    summary = json.load(open(os.path.join(out, "summary.json")))
+    return usage.ru_utime + usage.ru_stime, summary
+
+
+def read_trace(path):
+    frames = {}
+    with open(path) as f:
+        for row in csv.DictReader(f):
+            frames.setdefault(round(float(row["t"]), 9), []).append(
+                (float(row["x"]), float(row["y"]), float(row["z"])))
+    return frames
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--jawsim", default=os.path.join(ROOT, "build", "bin", "jawsim"))
+    ap.add_argument("--scene", default=os.path.join(ROOT, "assets", "scenes", "eat.json"))
+    ap.add_argument("--duration", type=float, default=1.5)
+    ap.add_argument("--force-tol", type=float, default=1e-4)
+    args = ap.parse_args()
+    model = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo")
+                  if l.startswith("model name")), "")
+    print(f"Machine: {model}, {os.cpu_count()} cores, load average "
+          f"{open('/proc/loadavg').read().split()[:3]}")
+    tmp = tempfile.mkdtemp(prefix="rest_speedup_")
+    base = json.load(open(args.scene))
+    scene_dir = os.path.dirname(os.path.abspath(args.scene))
+    results = {}
+    for name, duration in (("load", 1e-4), ("newton", args.duration), ("relax", args.duration)):
+        scene = dict(base)
+        scene["duration_s"] = duration
+        scene["rest"] = {"solver": "relax" if name == "relax" else "newton",
+                         "force_tol_N": args.force_tol}
+        path = os.path.join(scene_dir, f".rest_speedup_{name}_tmp.json")
+        json.dump(scene, open(path, "w"))
+        try:
+            results[name] = run(args.jawsim, path, os.path.join(tmp, name), name != "load")
+        finally:
+            os.remove(path)
+    load = results["load"][0]
+    print(f"{args.scene}, {args.duration} s ({results['newton'][1]['frames']} frames), "
+          f"rest.force_tol_N {args.force_tol}; loading (one frame) {load:.2f} s CPU")
+    print("| solver | CPU (s) | frames' CPU (s) | Newton iterations | factorizations "
+          "| force evaluations | pseudo-time steps |")
+    print("| --- | --- | --- | --- | --- | --- | --- |")
+    frames_cpu = {}
+    for name in ("newton", "relax"):
+        cpu, s = results[name]
+        frames_cpu[name] = max(cpu - load, 1e-9)
+        print(f"| {name} | {cpu:.2f} | {frames_cpu[name]:.2f} | {s.get('newton_iterations', 0)} "
+              f"| {s.get('factorizations', 0)} | {s.get('force_evals', 0)} "
+              f"| {s.get('steps_accepted', 0)} |")
+    a = read_trace(os.path.join(tmp, "newton", "trace.csv"))
+    b = read_trace(os.path.join(tmp, "relax", "trace.csv"))
+    worst = max(math.sqrt(sum(math.dist(p, q) ** 2 for p, q in zip(a[t], b[t])) / len(a[t]))
+                for t in a if t in b)
+    print(f"speed-up of newton over relax: {frames_cpu['relax'] / frames_cpu['newton']:.1f}x "
+          f"on the frames, {results['relax'][0] / results['newton'][0]:.1f}x whole runs; "
+          f"equilibria {worst * 1e3:.4f} mm RMS apart (worst frame)")
+
+
+if __name__ == "__main__":
+    main()
