@@ -49,6 +49,31 @@ json sheet_scene() {
                          "amplitude_rad": 0.2, "frequency_hz": 2.0}})");
 }
 
+// eat.json (the default face through its 38 deg opening) with the explicit skin it ran
+// before BDF2 became its method: RK4 at 0.5 ms with sleeping, the setting these tests
+// are about (sleeping and the Bullet skin at an explicit step). Mesh paths made absolute,
+// so the scene can be written anywhere.
+json eat_with_sleeping_rk4() {
+  const fs::path assets = JAWSIM_SOURCE_ASSETS;
+  json j = json::parse(read_file(assets / "scenes" / "eat.json"));
+  j["integrator"] = {{"method", "rk4"},
+                     {"adaptive", false},
+                     {"dt_s", 5e-4},
+                     {"dt_max_s", 0.002},
+                     {"sleeping",
+                      {{"enabled", true},
+                       {"speed_mps", 1e-4},
+                       {"force_N", 1e-4},
+                       {"anchor_motion_m", 1e-6}}}};
+  for (auto& [key, path] : j["jaw"]["meshes"].items()) {
+    path = (assets / "meshes" / fs::path(path.get<std::string>()).filename()).string();
+  }
+  j["skin"]["face"]["mesh"] =
+      (assets / "meshes" / fs::path(j["skin"]["face"]["mesh"].get<std::string>()).filename())
+          .string();
+  return j;
+}
+
 class Compare : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -287,11 +312,11 @@ TEST_F(Compare, NoSleepOverrideTurnsSleepingOff) {
   EXPECT_FALSE(plain.integrator.activity.enabled);
 }
 
-// eat.json sleeps its skin, which the Bullet skin cannot express: `run --skin bullet`
-// exits 2 naming the key and the flag; with --no-sleep it runs (exit 0) and the summary
-// says so. A short --duration keeps it cheap (3095 nodes).
+// A face scene that sleeps its skin, which the Bullet skin cannot express: `run --skin
+// bullet` exits 2 naming the key and the flag; with --no-sleep it runs (exit 0) and the
+// summary says so. A short --duration keeps it cheap (3095 nodes).
 TEST_F(Compare, RunWithTheBulletSkinOnAFaceSceneNeedsNoSleep) {
-  const std::string eat = (fs::path(JAWSIM_SOURCE_ASSETS) / "scenes" / "eat.json").string();
+  const std::string eat = write_scene(eat_with_sleeping_rk4()).string();
   const std::string out = (dir_ / "run").string();
   std::string err;
   EXPECT_EQ(jawsim("run '" + eat + "' --out '" + out + "' --skin bullet --duration 0.05", &err), 2);
@@ -332,8 +357,8 @@ TEST_F(Compare, CompareWithNoSleepRunsTheLatticeSideAwake) {
   EXPECT_EQ(c["bullet"]["sleeping"], false);
 }
 
-// The default face (eat.json's face.glb, 3095 nodes) through its opening motion, made
-// short for the test: the 38 deg gape opened from 0.05 s to 0.4 s instead of 0.3 s to
+// The default face (eat.json's face.glb, 3095 nodes, RK4 with sleeping as
+// eat_with_sleeping_rk4 sets it) through its opening motion, made short for the test: the 38 deg gape opened from 0.05 s to 0.4 s instead of 0.3 s to
 // 1.0 s. Our RK4 (with the scene's sleeping) and the Bullet soft body (every node, the
 // same 0.5 ms step) agree to a stated RMS distance of 5 um at every frame and overall,
 // and 25 um at any node, while the skin moves by centimetres. The bounds come from the
@@ -342,7 +367,7 @@ TEST_F(Compare, CompareWithNoSleepRunsTheLatticeSideAwake) {
 // (`jawsim compare`, 3 s) RMS 1.34 um, max 5.9 um. About 7 s in Release.
 TEST_F(Compare, DefaultFaceSkinsAgreeAfterTheOpeningMotion) {
   const fs::path eat = fs::path(JAWSIM_SOURCE_ASSETS) / "scenes" / "eat.json";
-  json j = json::parse(read_file(eat));
+  json j = eat_with_sleeping_rk4();
   j["duration_s"] = 0.4;
   j["fps"] = 10;
   j["jaw"]["motion"]["open_close"]["start_s"] = 0.05;

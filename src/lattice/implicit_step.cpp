@@ -34,13 +34,17 @@
 // redone at the current iterate, before moving, when the step's gamma differs from the
 // factored one by more than 20 %, when an old factorization's increment grows
 // (theta > 1) or its full step does not lower |r|, after a damped (line-searched) step,
-// and when the contraction predicts more than kMaxPredictedIterations further
-// iterations to convergence, log(eta |dx_k|) / log(1 / theta): a slow rate then costs
-// more solves than a factorization does (chew.json, BDF2 at 1/60 s: 756 iterations and
-// 39 factorizations without this rule and the RMS norm, 404 and 29 with both, the skin
-// within the same 0.05 mm RMS of the converged reference). newton_max_iterations
-// bounds the iteration. An attempt that fails with an old factorization is retried once
-// with a new one. CG makes a new matrix every iteration (assembly costs about a force
+// and when an old factorization's contraction predicts more than
+// kMaxPredictedIterations further iterations to convergence, log(eta |dx_k|) /
+// log(1 / theta), than the rate a new matrix showed last time (theta_new, the first
+// rate measured after the last factorization): a slow rate then costs more solves than
+// a factorization does. Against that rate, not against zero: where even a new matrix
+// contracts slowly (the clamp at compressed springs), refactoring would not help, and
+// each one would be followed by the next (a torn sheet in bench_skin made ten per step) (chew.json,
+// BDF2 at 1/60 s: 756 iterations and 39 factorizations without this rule and the RMS norm, 404 and
+// 29 with both, the skin within the same 0.05 mm RMS of the converged reference).
+// newton_max_iterations bounds the iteration. An attempt that fails with an old factorization is
+// retried once with a new one. CG makes a new matrix every iteration (assembly costs about a force
 // evaluation): full, inexact Newton. A matrix made at the current iterate that finds no
 // descent fails the attempt.
 //
@@ -183,6 +187,7 @@ bool Integrator::implicit_attempt_once(const SkinState& state, const BodyMotion&
   // tens of solves, so it is kept while it contracts.
   const bool cheap_matrix = w.matrix.kind() == LinearSolverKind::kCg;
   bool fresh = false;
+  bool rate_of_new_matrix = false;  // the next rate measured is a new matrix's first
   auto refactor_here = [&]() {
     if (!newton_refactor(1.0, gamma, gamma * gamma, w.x_new.data(), w.v_new.data())) {
       why = format("the Newton matrix is not positive definite at t = %.9g s (h = %.3g s)", t1, h);
@@ -190,6 +195,7 @@ bool Integrator::implicit_attempt_once(const SkinState& state, const BodyMotion&
     }
     w.gamma_factored = gamma;
     fresh = true;
+    rate_of_new_matrix = true;
     return true;
   };
   if (cheap_matrix || !w.factor_valid || std::abs(gamma / w.gamma_factored - 1.0) > kGammaChange) {
@@ -326,6 +332,8 @@ bool Integrator::implicit_attempt_once(const SkinState& state, const BodyMotion&
     if (norm_previous > 0.0) {
       const double theta = norm / norm_previous;
       eta = theta < 1.0 ? theta / (1.0 - theta) : 1e10;
+      if (rate_of_new_matrix) w.theta_new = std::min(theta, 0.99);
+      rate_of_new_matrix = false;
     } else {
       eta = std::pow(std::max(w.eta, 1e-16), 0.8);
     }
@@ -349,7 +357,9 @@ bool Integrator::implicit_attempt_once(const SkinState& state, const BodyMotion&
     // replaced when its rate predicts more iterations than a factorization costs.
     if (cheap_matrix) {
       if (!refactor_here()) return false;
-    } else if (predicted_iterations(eta, norm) > kMaxPredictedIterations) {
+    } else if (predicted_iterations(eta, norm) -
+                   predicted_iterations(w.theta_new / (1.0 - w.theta_new), norm) >
+               kMaxPredictedIterations) {
       norm_previous = 0.0;  // a new matrix, a new rate
       if (!refactor_here()) return false;
     }

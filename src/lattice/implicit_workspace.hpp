@@ -33,6 +33,7 @@ struct ImplicitWorkspace {
   bool factor_static = false;  // the factorization is the static solve's K + mu M
   double gamma_factored = 0.0;
   double eta = 1.0;           // Hairer's convergence-rate memory, theta / (1 - theta)
+  double theta_new = 0.1;     // the first contraction rate of the last new matrix
   double omega2_bound = 0.0;  // Gershgorin's omega_max^2, 1/s^2 (the static solve's mu scale)
   // The static solve's start: the last solve's skin carried to the new pose.
   AnchorTransport transport;

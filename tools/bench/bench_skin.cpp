@@ -129,7 +129,7 @@ void BM_Step(benchmark::State& st) {
 }
 
 // The parts of one implicit step's Newton iteration at h = 1/30 s (range 1: 0 ldlt,
-// 1 cg): assembling A = M + h D + h^2 K, factorizing it, one solve.
+// 1 cholmod, 2 cg): assembling A = M + h D + h^2 K, factorizing it, one solve.
 void BM_NewtonAssemble(benchmark::State& st) {
   const Sheet sheet(static_cast<int>(st.range(0)));
   NewtonMatrix A(sheet.model, LinearSolverKind::kLdlt);
@@ -177,22 +177,30 @@ void BM_NewtonSolve(benchmark::State& st) {
 
 // One whole backward Euler step of h = 1/30 s on the moving sheet: Newton iterations to
 // newton_tol_m, with assembly and factorization when the reuse rule asks for them
-// (factor_per_step says how often).
+// (factor_per_step says how often). The lower half swings 0.05 rad about the sheet's
+// edge: the sheet has no blended parting band, so a larger swing tears it at the split
+// (at 0.2 rad the springs across it stretch threefold and Newton fails within a second).
 void BM_ImplicitStep(benchmark::State& st) {
   Sheet sheet(static_cast<int>(st.range(0)));
   IntegratorConfig c;
   c.method = Method::kBackwardEuler;
   c.linear_solver = static_cast<LinearSolverKind>(st.range(1));
   c.dt_s = 1.0 / 30.0;
+  c.newton_tol_m = 3e-5;  // chew.json's and eat.json's Newton settings
+  c.newton_max_iterations = 30;
   Integrator integ(sheet.model, c);
   integ.reset(sheet.state);
   SinusoidalMotionSpec spec;
-  spec.amplitude_rad = 0.2;
+  spec.amplitude_rad = 0.05;
   const SinusoidalMotion motion(spec);
   integ.advance_to(sheet.state, motion, c.dt_s);  // first step: workspace sized
   const StepStats before = integ.stats();
   for (auto _ : st) {
-    integ.advance_to(sheet.state, motion, sheet.state.t_s + c.dt_s);
+    const AdvanceResult r = integ.advance_to(sheet.state, motion, sheet.state.t_s + c.dt_s);
+    if (!r.ok()) {
+      st.SkipWithError(("the implicit step failed: " + r.reason).c_str());
+      break;
+    }
     benchmark::DoNotOptimize(sheet.state.x_W.data());
   }
   const StepStats& after = integ.stats();
@@ -205,13 +213,13 @@ void BM_ImplicitStep(benchmark::State& st) {
 
 BENCHMARK(BM_NewtonAssemble)->Arg(1024)->Arg(10000)->Arg(100489)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_NewtonFactorize)
-    ->ArgsProduct({{1024, 10000, 100489}, {0, 1}})
+    ->ArgsProduct({{1024, 10000, 100489}, {0, 1, 2}})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_NewtonSolve)
-    ->ArgsProduct({{1024, 10000, 100489}, {0, 1}})
+    ->ArgsProduct({{1024, 10000, 100489}, {0, 1, 2}})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ImplicitStep)
-    ->ArgsProduct({{1024, 10000, 100489}, {0, 1}})
+    ->ArgsProduct({{1024, 10000, 100489}, {0, 1, 2}})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SpringForces)->Arg(1024)->Arg(10000)->Arg(100489)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PlainScalarSpringLoop)
