@@ -27,6 +27,11 @@
 // a time (at the lips or the mouth corner, where compressed springs make the clamped
 // matrix much stiffer than the true Jacobian in a local mode) held whole steps at
 // theta = 0.8 to 0.95 for up to 30 iterations after every other node had converged.
+// Why the guard, at 3: the skin at the lips can settle into one of nearby states (a
+// compressed membrane buckles one way or the other), and a node left far from converged
+// can tip it. On chew.json with a guard of 10, newton_tol_m 4e-5 put the skin 0.075 mm
+// from the reference and 6e-5 0.14 mm (3e-5: 0.048); with 3, 3e-5 and 6e-5 both stay at
+// 0.048.
 //
 // Reuse rule (modified Newton): a Cholesky factorization (ldlt, cholmod) is kept across
 // iterations and steps while it converges, since one costs about 14 solves with a force
@@ -40,12 +45,13 @@
 // rate measured after the last factorization): a slow rate then costs more solves than
 // a factorization does. Against that rate, not against zero: where even a new matrix
 // contracts slowly (the clamp at compressed springs), refactoring would not help, and
-// each one would be followed by the next (a torn sheet in bench_skin made ten per step) (chew.json,
-// BDF2 at 1/60 s: 756 iterations and 39 factorizations without this rule and the RMS norm, 404 and
-// 29 with both, the skin within the same 0.05 mm RMS of the converged reference).
-// newton_max_iterations bounds the iteration. An attempt that fails with an old factorization is
-// retried once with a new one. CG makes a new matrix every iteration (assembly costs about a force
-// evaluation): full, inexact Newton. A matrix made at the current iterate that finds no
+// each one would be followed by the next (a torn sheet in bench_skin made ten per
+// step). On chew.json (BDF2 at 1/60 s) this rule and the RMS norm take the run from 756
+// iterations and 39 factorizations to 464 and 34, the skin within the same 0.05 mm RMS
+// of the converged reference. newton_max_iterations bounds the iteration. An attempt
+// that fails with an old factorization is retried once with a new one. CG makes a new
+// matrix every iteration (assembly costs about a force evaluation): full, inexact
+// Newton. A matrix made at the current iterate that finds no
 // descent fails the attempt.
 //
 // Error estimate (adaptive): Milne's device, the corrector against an explicit
@@ -65,6 +71,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 namespace jawsim {
 
@@ -74,7 +81,7 @@ constexpr double kGammaChange = 0.2;             // refactor when gamma moved mo
 constexpr double kBdf2MaxRatio = 2.0;            // omega cap (zero-stable below 1 + sqrt 2)
 constexpr double kNewtonKappa = 0.1;             // adaptive: Newton error below 0.1 x tolerance
 constexpr int kMaxHalvings = 8;                  // line search: smallest step 1/256 of Newton's
-constexpr double kNodeGuard = 10.0;              // no node's remaining error above 10 tolerances
+constexpr double kNodeGuard = 3.0;               // no node's remaining error above 3 tolerances
 constexpr double kMaxPredictedIterations = 4.0;  // beyond: refactor (the reuse rule)
 
 // Iterations until eta |dx| <= 1 at the contraction theta = eta / (1 + eta), from the
