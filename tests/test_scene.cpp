@@ -215,6 +215,18 @@ TEST(Scene, TheBulletSkinAtAnImplicitMethodsStepIsWarnedAbout) {
   scene.integrator.method = Method::kRk4;
   add_solver_warnings(scene);
   EXPECT_TRUE(scene.warnings.empty());
+  // A step given with --dt is the user's choice for the Bullet skin: no warning.
+  Scene given = parse_scene(j.dump(), "s.json");
+  Overrides o;
+  o.skin = SkinBackend::kBullet;
+  o.dt_s = 5e-4;
+  apply_overrides(given, o);
+  EXPECT_TRUE(given.warnings.empty());
+  Overrides only_skin;
+  only_skin.skin = SkinBackend::kBullet;
+  Scene kept = parse_scene(j.dump(), "s.json");
+  apply_overrides(kept, only_skin);
+  EXPECT_EQ(kept.warnings.size(), 1u);
 }
 
 TEST(Scene, RenderKeysLandInTheOutputConfig) {

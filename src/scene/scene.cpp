@@ -45,10 +45,10 @@ IntegratorConfig read_integrator(const JsonReader& r) {
     c.method = *method;
   }
   if (auto l = r.find("linear_solver")) {
-    c.linear_solver = l->as_choice<LinearSolverKind>(
-        "linear solver", {{"ldlt", LinearSolverKind::kLdlt},
-                          {"cholmod", LinearSolverKind::kCholmod},
-                          {"cg", LinearSolverKind::kCg}});
+    c.linear_solver =
+        l->as_choice<LinearSolverKind>("linear solver", {{"ldlt", LinearSolverKind::kLdlt},
+                                                         {"cholmod", LinearSolverKind::kCholmod},
+                                                         {"cg", LinearSolverKind::kCg}});
   }
   c.newton_tol_m = r.number("newton_tol_m", c.newton_tol_m, Range::kPositive);
   c.newton_max_iterations = r.integer("newton_max_iterations", c.newton_max_iterations, 1, 1000);
@@ -452,7 +452,10 @@ void apply_overrides(Scene& scene, const Overrides& o) {
   if (o.fps && *o.fps <= 0) throw InputError(cl, "--fps", "must be an integer > 0");
   IntegratorConfig& c = scene.integrator;
   if (o.method) c.method = *o.method;
-  if (o.dt_s) c.dt_s = *o.dt_s;
+  if (o.dt_s) {
+    c.dt_s = *o.dt_s;
+    scene.dt_from_command_line = true;
+  }
   if (o.adaptive) c.adaptive = *o.adaptive;
   if (o.rtol) c.rtol = *o.rtol;
   if (o.atol_m) c.atol_m = *o.atol_m;

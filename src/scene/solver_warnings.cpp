@@ -34,9 +34,9 @@ void add_solver_warnings(Scene& scene) {
   char buf[400];
   // The Bullet skin replaces the scene's method by its own explicit scheme at the same
   // fixed dt_s: a step chosen for an L-stable method (chew.json's 1/60 s) is far past
-  // what it can take.
+  // what it can take. A --dt on the command line is the user's choice for it.
   if (scene.skin_backend == SkinBackend::kBullet) {
-    if (method_is_implicit(c.method) && !c.adaptive) {
+    if (method_is_implicit(c.method) && !c.adaptive && !scene.dt_from_command_line) {
       std::snprintf(buf, sizeof buf,
                     "%s: integrator.dt_s: the Bullet skin steps explicitly at the scene's dt "
                     "%.3g ms, which was chosen for %s; give it a step it can take with --dt "

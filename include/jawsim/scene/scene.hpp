@@ -61,6 +61,9 @@ struct Scene {
   IntegratorConfig integrator;
   RestMode rest;
   SkinBackend skin_backend = SkinBackend::kLattice;
+  /// integrator.dt_s came from the command line (--dt), not the scene file: the Bullet
+  /// skin's warning about a step chosen for an implicit method is then moot.
+  bool dt_from_command_line = false;
   /// The outer layer lattice; never null, empty (no nodes) when the scene has no skin.
   std::shared_ptr<const SkinModel> skin;
   SkinState initial;  ///< state at t = 0
