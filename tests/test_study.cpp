@@ -66,13 +66,26 @@ TEST_F(StudyCli, WritesTheCsvsAndTheSummary) {
             0);
   const std::string csv = read_file(out / "work_precision.csv");
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
-            "method,adaptive,setting,error_rms_mm,error_max_mm,wall_s,force_evals,status");
-  EXPECT_NE(csv.find(",diverged\n"), std::string::npos);  // each sweep starts past its limit
+            "method,adaptive,setting,error_rms_mm,error_max_mm,wall_s,force_evals,status,"
+            "newton_iterations,linear_solves,factorizations");
+  // The implicit methods are swept, fixed from the frame interval (10 ms here) and adaptive.
+  EXPECT_NE(csv.find("\nbdf2,0,0.01,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\nbackward_euler,0,0.01,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\nbdf2,1,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(",diverged,"), std::string::npos);  // each sweep starts past its limit
   EXPECT_TRUE(fs::exists(out / "stability.csv"));
   EXPECT_FALSE(fs::exists(out / "scaling.csv"));  // no face: skipped, and said so
   const auto summary = nlohmann::json::parse(read_file(out / "study_summary.json"));
   EXPECT_GT(summary["spectrum"]["omega_max_rad_s"].get<double>(), 0.0);
   EXPECT_TRUE(summary["stability"]["limits"].contains("rk4"));
+  // L-stable: no failure up to 4 frame intervals on the stiff chain (h omega_max ~ 21),
+  // where RK4 fails at h omega_max ~ 2.8.
+  for (const char* m : {"backward_euler", "bdf2"}) {
+    const auto& l = summary["stability"]["limits"][m];
+    EXPECT_NEAR(l["no_failure_up_to_frame_intervals"].get<double>(), 4.0, 1e-9) << m;
+    EXPECT_TRUE(l["theory_unbounded"].get<bool>()) << m;
+  }
+  EXPECT_TRUE(summary["work_precision"]["at_equal_error"][0]["methods"].contains("bdf2"));
   EXPECT_TRUE(summary["work_precision"]["reference"].contains("change_rms_mm"));
   EXPECT_EQ(summary["charts"], "skipped (--no-charts)");
   EXPECT_NE(summary["scaling"]["status"].get<std::string>().find("skipped"), std::string::npos);

@@ -43,6 +43,8 @@ WorkPrecisionConfig fixed_only_config() {
   c.steps_per_frame[Method::kEuler] = {1, 100, 200, 400, 800};  // n = 1: h omega = 0.63
   c.steps_per_frame[Method::kMidpoint] = {10, 20, 40, 80};
   c.steps_per_frame[Method::kRk4] = {2, 4, 8, 16};
+  c.steps_per_frame[Method::kBackwardEuler] = {8, 16, 32, 64};  // h omega 0.08 .. 0.01
+  c.steps_per_frame[Method::kBdf2] = {4, 8, 16, 32};
   c.rtols = {1e-4, 1e-6};
   c.reference_steps_per_frame = 1000;
   c.repeats = 1;
@@ -60,7 +62,11 @@ class OscillatorWorkPrecision : public ::testing::Test {
 WorkPrecisionStudy* OscillatorWorkPrecision::study_ = nullptr;
 
 TEST_F(OscillatorWorkPrecision, FixedStepSlopesAreTheOrders) {
-  for (const auto& [method, order] : {std::pair{"euler", 1.0}, {"midpoint", 2.0}, {"rk4", 4.0}}) {
+  for (const auto& [method, order] : {std::pair{"euler", 1.0},
+                                      {"midpoint", 2.0},
+                                      {"rk4", 4.0},
+                                      {"backward_euler", 1.0},
+                                      {"bdf2", 2.0}}) {
     const OrderFit fit = fitted_order(study_->rows, method);
     EXPECT_GE(fit.points, 4) << method;
     EXPECT_NEAR(fit.order, order, 0.3) << method;
@@ -79,7 +85,10 @@ TEST_F(OscillatorWorkPrecision, DivergedRunIsInTheCsvWithItsStatus) {
   std::ifstream in(path);
   std::string header, line;
   std::getline(in, header);
-  EXPECT_EQ(header, "method,adaptive,setting,error_rms_mm,error_max_mm,wall_s,force_evals,status");
+  // The contract's eight columns first, the implicit methods' work after them.
+  EXPECT_EQ(header,
+            "method,adaptive,setting,error_rms_mm,error_max_mm,wall_s,force_evals,status,"
+            "newton_iterations,linear_solves,factorizations");
   EXPECT_EQ(header, kWorkPrecisionHeader);
   int rows = 0;
   bool found = false;
@@ -94,7 +103,49 @@ TEST_F(OscillatorWorkPrecision, DivergedRunIsInTheCsvWithItsStatus) {
   }
   EXPECT_TRUE(found);
   EXPECT_EQ(rows, static_cast<int>(study_->rows.size()));
-  EXPECT_EQ(rows, 5 + 4 + 4 + 3 * 2);  // every run listed, adaptive ones too
+  EXPECT_EQ(rows, 5 + 4 + 4 + 4 + 4 + 5 * 2);  // every run listed, adaptive ones too
+  std::remove(path.c_str());
+}
+
+TEST_F(OscillatorWorkPrecision, ImplicitRowsCountTheirNewtonWork) {
+  int implicit_rows = 0;
+  for (const WorkPrecisionRow& r : study_->rows) {
+    const bool implicit = r.method == "backward_euler" || r.method == "bdf2";
+    if (!implicit) {
+      EXPECT_EQ(r.newton_iterations + r.linear_solves + r.factorizations, 0) << r.method;
+      continue;
+    }
+    ASSERT_TRUE(r.ok()) << r.method << " " << r.setting << ": " << r.reason;
+    ++implicit_rows;
+    // At least one Newton iteration per step, each with a solve, and a first factorization;
+    // every iteration evaluates the forces at least once.
+    EXPECT_GE(r.newton_iterations, r.steps) << r.method << " " << r.setting;
+    EXPECT_GE(r.linear_solves, r.newton_iterations) << r.method;
+    EXPECT_GE(r.factorizations, 1) << r.method;
+    EXPECT_LE(r.factorizations, r.newton_iterations) << r.method;
+    EXPECT_GE(r.force_evals, r.newton_iterations) << r.method;
+  }
+  EXPECT_EQ(implicit_rows, 4 + 4 + 2 * 2);
+  // The CSV carries the three counts at the end of each row.
+  const std::string path = ::testing::TempDir() + "work_precision_newton.csv";
+  write_work_precision_csv(study_->rows, path);
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  bool seen = false;
+  while (std::getline(in, line)) {
+    if (line.rfind("bdf2,0,", 0) != 0) continue;
+    seen = true;
+    const std::size_t status = line.find(",ok,");
+    ASSERT_NE(status, std::string::npos) << line;
+    long long it = 0, solves = 0, factors = 0;
+    ASSERT_EQ(std::sscanf(line.c_str() + status + 4, "%lld,%lld,%lld", &it, &solves, &factors), 3)
+        << line;
+    EXPECT_GT(it, 0);
+    EXPECT_GE(solves, it);
+    EXPECT_GT(factors, 0);
+  }
+  EXPECT_TRUE(seen);
   std::remove(path.c_str());
 }
 

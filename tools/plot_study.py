@@ -15,8 +15,10 @@ import math
 import os
 import sys
 
-COLORS = {"euler": "tab:blue", "midpoint": "tab:orange", "rk4": "tab:green", "bullet": "tab:red"}
-ORDER = ["euler", "midpoint", "rk4", "bullet"]
+COLORS = {"euler": "tab:blue", "midpoint": "tab:orange", "rk4": "tab:green", "bullet": "tab:red",
+          "backward_euler": "tab:purple", "bdf2": "tab:brown"}
+ORDER = ["euler", "midpoint", "rk4", "backward_euler", "bdf2", "bullet"]
+IMPLICIT = ("backward_euler", "bdf2")
 
 
 def need_matplotlib():
@@ -86,7 +88,8 @@ def plot_work_precision(plt, rows, summary, out):
     curves = sorted({(r["method"], r["adaptive"]) for r in rows},
                     key=lambda c: (method_key(c[0]), c[1]))
     panels = [("wall_s", "wall time, s (median of repeats)"),
-              ("force_evals", "force evaluations"),
+              ("force_evals", "force evaluations (implicit: one per Newton iteration and "
+                              "line-search trial,\nplus solves and factorizations, not counted)"),
               ("setting", "fixed step h, s")]
     failed_labelled = set()
     for ax, (xkey, xlabel) in zip(axes, panels):
@@ -138,6 +141,12 @@ def plot_work_precision(plt, rows, summary, out):
             ax.axhline(ref["change_rms_mm"], color="gray", lw=0.8, ls="-.")
             ax.text(0.01, ref["change_rms_mm"], " reference refinement change",
                     transform=ax.get_yaxis_transform(), va="bottom", fontsize=8, color="gray")
+        if xkey == "setting":
+            frame = 1.0 / summary["work_precision"]["fps"] if wp.get("fps") else None
+            if frame:
+                ax.axvline(frame, color="gray", lw=0.8, ls="--")
+                ax.text(frame, 0.02, "frame interval ", transform=ax.get_xaxis_transform(),
+                        ha="right", fontsize=8, color="gray")
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_ylim(bottom, top * 3)
@@ -153,6 +162,11 @@ def plot_work_precision(plt, rows, summary, out):
     if wp:
         title += " (%d nodes, %.3g s simulated, reference RK4 h = %.3g ms)" % (
             summary.get("nodes", 0), wp.get("duration_s", 0), 1e3 * ref.get("dt_s", 0))
+        head = (wp.get("at_equal_error") or [{}])[0]
+        if head.get("best_implicit_time_over_bullet") is not None:
+            title += "\nat %g mm: best implicit (%s) / Bullet skin = %.3g wall, %.3g CPU" % (
+                head.get("target_rms_mm", 0.1), head.get("best_implicit_method"),
+                head["best_implicit_time_over_bullet"], head["best_implicit_cpu_time_over_bullet"])
     fig.suptitle(title, fontsize=11)
     handles, labels = axes[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="lower center", bbox_to_anchor=(0.5, 0.03),
@@ -172,6 +186,7 @@ def plot_stability(plt, rows, summary, out):
     limits = st.get("limits", {})
     methods = sorted({r["method"] for r in rows}, key=method_key)
     fig, ax = plt.subplots(figsize=(12, 2.4 + 1.3 * len(methods)))
+    labelled = set()  # each legend entry once, wherever it first appears
     for i, m in enumerate(methods):
         y = len(methods) - 1 - i
         mine = [r for r in rows if r["method"] == m]
@@ -183,6 +198,12 @@ def plot_stability(plt, rows, summary, out):
                 ax.plot(xs, [y] * len(xs), linestyle="none", marker=marker, color=color, ms=8,
                         mew=2, label=label if i == 0 or status == "skipped_budget" else None)
         lim = limits.get(m, {})
+        if lim.get("no_failure_up_to_s"):
+            v = lim["no_failure_up_to_s"]
+            ax.annotate("no failure up to %.3g ms (%.3g frame intervals)" % (
+                1e3 * v, lim.get("no_failure_up_to_frame_intervals", 0)),
+                (v, y), textcoords="offset points", xytext=(-8, 10), ha="right", fontsize=8,
+                color="tab:green")
         marks = [("theory_undamped_step_s", "k", "-", "theory, undamped fastest mode"),
                  ("theory_damped_step_s", "tab:purple", "--", "theory with damping (extremal modes; Euler: a sufficient bound)"),
                  ("measured_failure_step_s", "tab:red", ":", "measured failure step")]
@@ -190,10 +211,16 @@ def plot_stability(plt, rows, summary, out):
             v = lim.get(key)
             if v:
                 ax.plot([v, v], [y - 0.35, y + 0.35], color=color, ls=ls, lw=2,
-                        label=label if i == len(methods) - 1 else None)
+                        label=None if label in labelled else label)
+                labelled.add(label)
                 if key == "measured_failure_step_s":
                     ax.text(v, y + 0.38, " %.3g ms" % (1e3 * v), color=color, fontsize=8,
                             va="bottom")
+    frame = st.get("frame_interval_s")
+    if frame:
+        ax.axvline(frame, color="tab:blue", lw=1.2, ls="-.", label="frame interval 1/fps")
+        ax.text(frame, len(methods) - 0.35, " frame interval\n %.3g ms" % (1e3 * frame),
+                color="tab:blue", fontsize=8, va="top")
     ax.set_yticks(range(len(methods)))
     ax.set_yticklabels(list(reversed(methods)))
     ax.set_ylim(-0.7, len(methods) - 0.2)
@@ -214,9 +241,9 @@ def plot_stability(plt, rows, summary, out):
             omega, 1e3 * 2 * math.sqrt(2) / omega)
         sec = ax.secondary_xaxis("top", functions=(lambda h: h * omega, lambda y: y / omega))
         sec.set_xlabel("h * omega_max")
-        from matplotlib.ticker import LogLocator, ScalarFormatter
+        from matplotlib.ticker import FuncFormatter, LogLocator
         sec.xaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
-        sec.xaxis.set_major_formatter(ScalarFormatter())
+        sec.xaxis.set_major_formatter(FuncFormatter(lambda v, _: "%g" % v))
     ax.set_title(title, fontsize=10)
     fig.tight_layout()
     fig.savefig(out, dpi=110)
@@ -227,11 +254,12 @@ def plot_stability(plt, rows, summary, out):
 def plot_scaling(plt, rows, summary, out):
     fig, ax = plt.subplots(figsize=(8, 5.5))
     sc = (summary or {}).get("scaling", {})
-    for basis, color, label in [("common", "tab:blue", "common step h = %.3g ms" % (
+    for basis, color, label in [("common", "tab:blue", "RK4, common step h = %.3g ms" % (
                                     1e3 * sc.get("common_dt_s", 0))),
-                                ("own", "tab:orange", "each mesh at its own stable step")]:
+                                ("own", "tab:orange", "RK4, each mesh at its own stable step")]:
         pts = sorted((num(r["nodes"]), num(r["skin_wall_s_per_sim_s"]), num(r["wall_s_per_sim_s"]),
-                      r["mesh"]) for r in rows if r["step_basis"] == basis and r["status"] == "ok")
+                      r["mesh"]) for r in rows if r["step_basis"] == basis and r["status"] == "ok"
+                     and r.get("method", "rk4") == "rk4")
         if not pts:
             continue
         slope = loglog_slope([p[0] for p in pts], [p[1] for p in pts])
@@ -241,13 +269,29 @@ def plot_scaling(plt, rows, summary, out):
                 label="%s: total incl. jaw rig" % basis)
         for n, c, _, mesh in pts:
             ax.annotate(mesh, (n, c), textcoords="offset points", xytext=(5, -12), fontsize=8)
+    for method, fit in sorted(sc.get("implicit", {}).items()):
+        pts = sorted((num(r["nodes"]), num(r["skin_wall_s_per_sim_s"]), num(r["wall_s_per_sim_s"]))
+                     for r in rows if r["step_basis"] == "implicit_common"
+                     and r.get("method") == method and r["status"] == "ok")
+        if not pts:
+            continue
+        color = COLORS.get(method, "gray")
+        exp = fit.get("exponent_common_step")
+        c2f = fit.get("exponent_coarse_to_fine")
+        ax.plot([p[0] for p in pts], [p[1] for p in pts], "-s", color=color,
+                label="%s at h = %.3g ms: skin, exponent %s (coarse to fine %s)" % (
+                    method, 1e3 * fit.get("dt_s", 0), "n/a" if exp is None else "%.2f" % exp,
+                    "n/a" if c2f is None else "%.2f" % c2f))
+        ax.plot([p[0] for p in pts], [p[2] for p in pts], ":", marker=".", color=color,
+                label="%s: total incl. jaw rig" % method)
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("skin nodes")
-    ax.set_ylabel("wall time per simulated second, s (RK4)")
+    ax.set_ylabel("wall time per simulated second, s")
     ax.grid(True, which="both", alpha=0.25)
     ax.legend(fontsize=8)
-    ax.set_title("Scaling on the face meshes (cost ~ nodes^exponent)", fontsize=10)
+    ax.set_title("Scaling on the face meshes (cost ~ nodes^exponent; RK4 and, at one common "
+                 "step, the implicit method)", fontsize=10)
     fig.tight_layout()
     fig.savefig(out, dpi=110)
     plt.close(fig)

@@ -31,7 +31,10 @@ s = json.load(open(summary_path))
 wp = s.get("work_precision", {})
 st = s.get("stability", {})
 sc = s.get("scaling", {})
-names = {"euler": "Euler", "midpoint": "midpoint", "rk4": "RK4", "bullet": "Bullet skin"}
+names = {"euler": "Euler", "midpoint": "midpoint", "rk4": "RK4",
+         "backward_euler": "backward Euler", "bdf2": "BDF2", "bullet": "Bullet skin"}
+KEYS = ["euler", "midpoint", "rk4", "backward_euler", "bdf2", "bullet"]
+IMPLICIT = ("backward_euler", "bdf2")
 
 
 def fmt(v, unit="", digits=3):
@@ -52,9 +55,9 @@ for target in wp.get("at_equal_error", []):
     print("At %g mm RMS error:" % t)
     print()
     print("| method | wall time, s | x fastest (wall) | CPU time, s | x fastest (CPU) | "
-          "force evaluations | run | how |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
-    for key in ["euler", "midpoint", "rk4", "bullet"]:
+          "force evaluations | Newton it. / solves / factorizations | run | how |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    for key in KEYS:
         m = target["methods"].get(key)
         if m is None:
             continue
@@ -67,10 +70,20 @@ for target in wp.get("at_equal_error", []):
         run = m.get("curve", "none")
         if setting is not None:
             run += (" h %.3g ms" % (1e3 * setting)) if run == "fixed" else (" rtol %.0e" % setting)
-        print("| %s | %s | %s | %s | %s | %s | %s | %s |" % (
+        newton = "-"
+        if key in IMPLICIT and m.get("newton_iterations") is not None:
+            newton = "%.0f / %.0f / %.0f" % (m["newton_iterations"], m["linear_solves"],
+                                             m["factorizations"])
+        print("| %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
             names[key], fmt(m.get("wall_s")), fmt(ratio), fmt(m.get("cpu_s")), fmt(cpu_ratio),
-            evals, run, m.get("basis")))
+            evals, newton, run, m.get("basis")))
     print()
+    if target.get("best_implicit_time_over_bullet") is not None:
+        print("Best implicit method (%s) over the Bullet skin at %g mm, same run: %.3g x wall "
+              "time, %.3g x CPU time." % (names[target["best_implicit_method"]], t,
+                                          target["best_implicit_time_over_bullet"],
+                                          target["best_implicit_cpu_time_over_bullet"]))
+        print()
 ref = wp.get("reference", {})
 print("Reference: RK4 h = %s ms; one more halving changes it by %s mm RMS." % (
     fmt(1e3 * ref.get("dt_s", 0)), fmt(ref.get("change_rms_mm"))))
@@ -81,16 +94,38 @@ print("Stability (omega_max = %s rad/s, fixed time %s s):" % (fmt(omega, "", 5),
 print()
 print("| method | measured failure step, ms | theory undamped, ms | theory with damping, ms |")
 print("| --- | --- | --- | --- |")
-for key in ["euler", "midpoint", "rk4"]:
+for key in KEYS:
     l = st.get("limits", {}).get(key)
     if l is None:
         continue
     ms = lambda v: "none" if v == 0 else fmt(None if v is None else 1e3 * v, "", 4)
+    if l.get("theory_unbounded"):
+        up_to = l.get("no_failure_up_to_s")
+        failed = ("no failure up to %s ms (%.3g frame intervals, h omega_max %.0f)" % (
+            ms(up_to), l.get("no_failure_up_to_frame_intervals", 0), up_to * (omega or 0))
+            if up_to else ms(l.get("measured_failure_step_s")))
+        print("| %s | %s | unbounded (L-stable) | unbounded |" % (names[key], failed))
+        continue
     print("| %s | %s | %s | %s |" % (names[key], ms(l.get("measured_failure_step_s")),
                                      ms(l.get("theory_undamped_step_s")),
                                      ms(l.get("theory_damped_step_s"))))
 print()
 if "exponent_common_step" in sc:
-    print("Scaling: cost ~ nodes^%.2f per step (common step), nodes^%.2f at each mesh's own "
+    print("Scaling: RK4 cost ~ nodes^%.2f per step (common step), nodes^%.2f at each mesh's own "
           "stable step." % (sc["exponent_common_step"], sc["exponent_own_step"]))
+for key, f in sorted(sc.get("implicit", {}).items()):
+    print("Scaling: %s at a common h = %s ms: cost ~ nodes^%s (coarse to fine alone: %s)." % (
+        names.get(key, key), fmt(1e3 * f["dt_s"]), fmt(f.get("exponent_common_step")),
+        fmt(f.get("exponent_coarse_to_fine"))))
+rows = [r for r in sc.get("rows", []) if r.get("step_basis") == "implicit_common"]
+if rows:
+    print()
+    print("| mesh | nodes | method | h, ms | wall s per simulated s | skin only | Newton it. | "
+          "factorizations |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
+    for r in rows:
+        print("| %s | %d | %s | %s | %s | %s | %d | %d |" % (
+            r["mesh"], r["nodes"], r["method"], fmt(1e3 * r["dt_s"]), fmt(r["wall_s_per_sim_s"]),
+            fmt(r["skin_wall_s_per_sim_s"]), r.get("newton_iterations", 0),
+            r.get("factorizations", 0)))
 EOF

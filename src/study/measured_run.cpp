@@ -66,6 +66,9 @@ MeasuredRun measure_run(const Scene& scene, int repeats, bool record, double rep
     if (r == 0) {
       run.force_evals = result.stats.force_evals;
       run.steps = result.stats.steps_accepted + result.stats.steps_rejected;
+      run.newton_iterations = result.stats.newton_iterations;
+      run.linear_solves = result.stats.linear_solves;
+      run.factorizations = result.stats.factorizations;
       run.sim_time_s = result.sim_time_s;
       if (!result.outcome.ok()) {
         run.status = kStatusDiverged;

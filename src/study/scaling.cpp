@@ -72,6 +72,8 @@ MeshScene load_mesh(const std::filesystem::path& file, StudyMesh mesh) {
   return ms;
 }
 
+constexpr const char* kImplicitCommonBasis = "implicit_common";
+
 class ScalingRunner {
  public:
   ScalingRunner(const ScalingConfig& config, ScalingStudy& study, const ScalingProgress& progress)
@@ -86,12 +88,19 @@ class ScalingRunner {
   }
 
   ScalingRow run(const MeshScene& ms, double h, const char* basis) {
-    const double duration = duration_for(ms, h);
-    const Scene variant = fixed_step_variant(duration_variant(ms.scene, duration), Method::kRk4, h);
+    return run(ms, Method::kRk4, h, duration_for(ms, h), basis);
+  }
+
+  ScalingRow run(const MeshScene& ms, Method method, double h, double duration, const char* basis) {
+    const Scene variant = fixed_step_variant(duration_variant(ms.scene, duration), method, h);
     const MeasuredRun run = measure_run(variant, config_.repeats, false, config_.repeat_budget_s);
     ScalingRow row;
     row.mesh = study_mesh_name(ms.mesh);
     row.step_basis = basis;
+    row.method = method_name(method);
+    row.newton_iterations = run.newton_iterations;
+    row.linear_solves = run.linear_solves;
+    row.factorizations = run.factorizations;
     row.nodes = ms.scene.skin->node_count();
     row.springs = ms.scene.skin->spring_count();
     row.anchors = ms.scene.skin->anchor_count();
@@ -137,15 +146,52 @@ class ScalingRunner {
   std::map<double, double> rig_cache_;
 };
 
-LogLogFit fit_rows(const ScalingStudy& study, const std::string& basis) {
+LogLogFit fit_rows(const ScalingStudy& study, const std::string& basis,
+                   const std::string& method = "rk4") {
   std::vector<double> nodes, cost;
   for (const ScalingRow& r : study.rows) {
-    if (r.step_basis == basis && r.status == kStatusOk) {
+    if (r.step_basis == basis && r.method == method && r.status == kStatusOk) {
       nodes.push_back(r.nodes);
       cost.push_back(r.skin_wall_s_per_sim_s);
     }
   }
   return fit_loglog(nodes, cost);
+}
+
+// The implicit methods on every mesh at one common step over implicit_duration_s.
+void run_implicit(const std::vector<MeshScene>& meshes, const ScalingConfig& config,
+                  ScalingRunner& runner, ScalingStudy& study) {
+  if (meshes.empty()) return;
+  const Scene& first = meshes.front().scene;
+  // Whole frames, at least one; the common step lands on them (1 / (fps n)).
+  const double duration =
+      std::max(1.0, std::round(config.implicit_duration_s * first.fps)) / first.fps;
+  const double h = config.implicit_dt_s > 0.0 ? frame_aligned_below(first, config.implicit_dt_s)
+                                              : frame_aligned_step(first, 1);
+  study.implicit_duration_s = duration;
+  for (Method m : config.implicit_methods) {
+    ImplicitScalingFit f;
+    f.method = m;
+    f.dt_s = h;
+    for (const MeshScene& ms : meshes) runner.run(ms, m, h, duration, kImplicitCommonBasis);
+    f.fit = fit_rows(study, kImplicitCommonBasis, method_name(m));
+    // From the smallest to the largest mesh that ran: the goal is stated so.
+    const ScalingRow* lo = nullptr;
+    const ScalingRow* hi = nullptr;
+    for (const ScalingRow& r : study.rows) {
+      if (r.step_basis != kImplicitCommonBasis || r.method != method_name(m) ||
+          r.status != kStatusOk) {
+        continue;
+      }
+      if (!lo || r.nodes < lo->nodes) lo = &r;
+      if (!hi || r.nodes > hi->nodes) hi = &r;
+    }
+    if (lo && hi && hi->nodes > lo->nodes && lo->skin_wall_s_per_sim_s > 0.0) {
+      f.coarse_to_fine = std::log(hi->skin_wall_s_per_sim_s / lo->skin_wall_s_per_sim_s) /
+                         std::log(static_cast<double>(hi->nodes) / lo->nodes);
+    }
+    study.implicit_fits.push_back(f);
+  }
 }
 
 }  // namespace
@@ -176,6 +222,7 @@ ScalingStudy run_scaling(const std::filesystem::path& scene_file, const ScalingC
   }
   study.common_fit = fit_rows(study, "common");
   study.own_fit = fit_rows(study, "own");
+  run_implicit(meshes, config, runner, study);
   return study;
 }
 
@@ -183,12 +230,14 @@ void write_scaling_csv(const ScalingStudy& study, const std::string& path) {
   OutputFile f(path);
   f.write(
       "mesh,step_basis,nodes,springs,anchors,omega_max_rad_s,dt_s,sim_time_s,wall_s,"
-      "rig_wall_s,wall_s_per_sim_s,skin_wall_s_per_sim_s,force_evals,status\n");
+      "rig_wall_s,wall_s_per_sim_s,skin_wall_s_per_sim_s,force_evals,status,method,"
+      "newton_iterations,linear_solves,factorizations\n");
   for (const ScalingRow& r : study.rows) {
-    f.print("%s,%s,%d,%d,%d,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%.6g,%lld,%s\n", r.mesh.c_str(),
-            r.step_basis.c_str(), r.nodes, r.springs, r.anchors, r.omega_max_rad_s, r.dt_s,
-            r.sim_time_s, r.wall_s, r.rig_wall_s, r.wall_s_per_sim_s, r.skin_wall_s_per_sim_s,
-            r.force_evals, r.status.c_str());
+    f.print("%s,%s,%d,%d,%d,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%.6g,%lld,%s,%s,%lld,%lld,%lld\n",
+            r.mesh.c_str(), r.step_basis.c_str(), r.nodes, r.springs, r.anchors, r.omega_max_rad_s,
+            r.dt_s, r.sim_time_s, r.wall_s, r.rig_wall_s, r.wall_s_per_sim_s,
+            r.skin_wall_s_per_sim_s, r.force_evals, r.status.c_str(), r.method.c_str(),
+            r.newton_iterations, r.linear_solves, r.factorizations);
   }
   f.close();
 }

@@ -1,6 +1,7 @@
 #include "jawsim/study/stability_sweep.hpp"
 
 #include "jawsim/base/output_file.hpp"
+#include "jawsim/rig/jaw_rig.hpp"
 #include "jawsim/run/simulation.hpp"
 #include "jawsim/study/measured_run.hpp"
 #include "jawsim/study/stability_theory.hpp"
@@ -52,6 +53,15 @@ double kinetic_energy_J(const SkinModel& model, const SkinState& s) {
   return e;
 }
 
+// The scene's body motion; for a jaw rig and a step longer than a frame, a rig whose
+// frame period is the step rounded up to whole frames: it keeps about two frame periods
+// of its history, and a step needs its start as well as its end.
+std::unique_ptr<BodyMotion> body_motion_for_step(const Scene& scene, double h) {
+  const double frames_per_step = std::ceil(h * scene.fps - 1e-9);
+  if (!scene.jaw || frames_per_step <= 1.0) return make_body_motion(scene);
+  return std::make_unique<JawRig>(*scene.jaw, frames_per_step / scene.fps);
+}
+
 // Integrates the scene's skin with `method` at exactly the step h for ceil(T / h) steps,
 // checking growth every few steps. Drives Integrator directly rather than simulate(), so
 // that the step is h itself, not the frame interval cut into equal parts. Checks are at
@@ -69,7 +79,7 @@ Probe probe(const Scene& scene, Method method, double h, double duration_s, int 
   SkinState state = scene.initial;
   state.t_s = 0.0;
   integrator.reset(state);
-  const std::unique_ptr<BodyMotion> bodies = make_body_motion(scene);
+  const std::unique_ptr<BodyMotion> bodies = body_motion_for_step(scene, h);
   const long long total = std::max(1LL, static_cast<long long>(std::ceil(duration_s / h - 1e-9)));
   long long every = std::max(1LL, (total + max_checks - 1) / std::max(1, max_checks));
   every = std::min(every, std::max(1LL, static_cast<long long>(0.5 / (scene.fps * h))));
@@ -83,7 +93,7 @@ Probe probe(const Scene& scene, Method method, double h, double duration_s, int 
     if (!r.ok()) {
       p.diverged = true;
       p.reason = r.reason;
-      p.criterion = "diverged";
+      p.criterion = r.reason.find("Newton") != std::string::npos ? "newton" : "diverged";
       break;
     }
     p.max_displacement_m =
@@ -137,7 +147,7 @@ class Sweep {
     run.h_omega_max = h * study_.spectrum.fastest.omega_rad_s;
     run.phase = phase;
     const double predicted_s =
-        seconds_per_eval_ * method_stages(method) * std::ceil(study_.duration_s / h);
+        seconds_per_eval_ * evals_per_step(method) * std::ceil(study_.duration_s / h);
     if (config_.max_run_s > 0.0 && predicted_s > config_.max_run_s) {
       run.status = kStatusSkippedBudget;
       run.reason = "predicted " + std::to_string(predicted_s) + " s";
@@ -159,6 +169,7 @@ class Sweep {
   }
 
   StabilityLimit limit_of(Method method) {
+    if (method_is_implicit(method)) return implicit_limit_of(method);
     StabilityLimit lim = theory(method);
     double h = lim.theory_damped_s > 0.0   ? lim.theory_damped_s
                : lim.theory_growth_s > 0.0 ? lim.theory_growth_s
@@ -175,22 +186,81 @@ class Sweep {
       if (!failed) break;
       (*failed ? hi : lo) = h;
     }
+    lim.bracketed = lo > 0.0 && hi > 0.0;
+    bisect(method, lim, lo, hi);
+    return lim;
+  }
+
+  // The ladder of implicit_steps(), smallest first, until a step fails; then bisected.
+  StabilityLimit implicit_limit_of(Method method) {
+    StabilityLimit lim;
+    lim.method = method;
+    lim.theory_undamped_s = lim.theory_damped_s = lim.theory_growth_s =
+        std::numeric_limits<double>::infinity();
+    lim.meaning = implicit_meaning(method);
+    double lo = 0.0, hi = 0.0;
+    for (double h : implicit_steps()) {
+      const std::optional<bool> failed = classify(method, h, "ladder");
+      if (!failed) continue;  // over the budget; a longer step has fewer steps to pay
+      if (*failed) {
+        hi = h;
+        break;
+      }
+      lo = h;
+    }
     lim.last_stable_s = lo;
     lim.first_failed_s = hi;
     lim.bracketed = lo > 0.0 && hi > 0.0;
+    if (hi == 0.0) lim.no_failure_up_to_s = lo;
+    bisect(method, lim, lo, hi);
+    return lim;
+  }
+
+ private:
+  // Bisects a bracket [lo stable, hi failed] geometrically, then records it.
+  void bisect(Method method, StabilityLimit& lim, double lo, double hi) {
     for (int k = 0; lim.bracketed && k < config_.bisections; ++k) {
       const double mid = std::sqrt(lo * hi);
-      failed = classify(method, mid, "bisect");
+      const std::optional<bool> failed = classify(method, mid, "bisect");
       if (!failed) break;
       (*failed ? hi : lo) = mid;
     }
     lim.last_stable_s = lo;
     lim.first_failed_s = hi;
     if (lim.bracketed) lim.measured_s = std::sqrt(lo * hi);
-    return lim;
   }
 
- private:
+  // RK4's theoretical limit doubled while below the frame interval, then the multiples
+  // of the frame interval.
+  std::vector<double> implicit_steps() const {
+    std::vector<double> steps;
+    const double frame = study_.frame_interval_s;
+    for (double h = stable_step_s(Method::kRk4, study_.spectrum); h < frame * (1.0 - 1e-9);
+         h *= 2.0) {
+      steps.push_back(h);
+    }
+    for (double m : config_.implicit_frame_multiples) steps.push_back(m * frame);
+    std::sort(steps.begin(), steps.end());
+    return steps;
+  }
+
+  static std::string implicit_meaning(Method method) {
+    const std::string why = method == Method::kBackwardEuler
+                                ? "R(z) = 1 / (1 - z): |R| < 1 on the whole left half-plane"
+                                : "the roots of (3/2 - z) r^2 - 2 r + 1/2 lie inside the unit "
+                                  "circle for every Re z <= 0";
+    return std::string(method_name(method)) + " is L-stable (" + why +
+           ", and they tend to 0 as |z| -> infinity): theory gives no step limit; a failure "
+           "here would be the Newton iteration's (it did not converge) or a nonlinear "
+           "instability";
+  }
+
+  // The budget's cost model per step in force evaluations (implicit: a few Newton
+  // iterations and now and then a factorization, ~14 solves on the face).
+  static double evals_per_step(Method method) {
+    return method_is_implicit(method) ? 12.0 : static_cast<double>(method_stages(method));
+  }
+
   void record(const StabilityRun& run) {
     study_.runs.push_back(run);
     if (progress_) progress_(run);
@@ -253,9 +323,15 @@ StabilityStudy run_stability_study(const Scene& scene, const LatticeSpectrum& sp
   if (!(spectrum.fastest.omega_rad_s > 0.0)) {
     throw std::invalid_argument("stability study: the lattice has no stiffness (omega_max = 0)");
   }
+  for (double m : config.implicit_frame_multiples) {
+    if (!(m > 0.0 && std::isfinite(m))) {
+      throw std::invalid_argument("stability study: implicit_frame_multiples must be > 0");
+    }
+  }
   StabilityStudy study;
   study.spectrum = spectrum;
   study.growth_factor = config.growth_factor;
+  study.frame_interval_s = 1.0 / scene.fps;
   study.duration_s = config.duration_s > 0.0
                          ? config.duration_s
                          : config.steps_at_rk4_limit * stable_step_s(Method::kRk4, spectrum);

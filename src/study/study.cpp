@@ -37,7 +37,14 @@ namespace {
 constexpr double kSqrt8 = 2.8284271247461903;  // RK4's limit h omega, undamped
 /// Equal-error targets of the summary, mm RMS; the first is the headline.
 constexpr double kTargetsMm[] = {0.1, 1e-2, 1e-3, 1e-4, 1e-5};
-constexpr const char* kCurveNames[] = {"euler", "midpoint", "rk4", kBulletMethodName};
+constexpr const char* kCurveNames[] = {"euler",          "midpoint", "rk4",
+                                       "backward_euler", "bdf2",     kBulletMethodName};
+constexpr const char* kImplicitNames[] = {"backward_euler", "bdf2"};
+
+bool is_implicit_name(const std::string& name) {
+  const std::optional<Method> m = method_from_name(name);
+  return m && method_is_implicit(*m);
+}
 
 /// The options with the defaults of the chosen mode filled in.
 struct Plan {
@@ -52,6 +59,7 @@ struct Plan {
   int max_fixed_runs = 8;
   int bisections = 6;
   int scaling_frames = 3;
+  double scaling_implicit_duration_s = 0.6;  ///< the implicit scaling runs' span
 };
 
 Plan make_plan(const StudyOptions& o) {
@@ -65,6 +73,7 @@ Plan make_plan(const StudyOptions& o) {
     p.max_fixed_runs = 5;
     p.bisections = 4;
     p.scaling_frames = 2;
+    p.scaling_implicit_duration_s = 0.2;
   }
   if (o.repeats) p.repeats = *o.repeats;
   if (o.duration_s) p.duration_s = *o.duration_s;
@@ -187,6 +196,7 @@ StabilityConfig stability_config(const Plan& plan) {
 json stability_json(const StabilityStudy& st) {
   json j;
   j["duration_s"] = st.duration_s;
+  j["frame_interval_s"] = st.frame_interval_s;
   j["growth_factor"] = st.growth_factor;
   j["criterion"] =
       "failed: the integrator diverged (non-finite state, node past the divergence radius), "
@@ -203,9 +213,25 @@ json stability_json(const StabilityStudy& st) {
     m["measured_failure_step_s"] = l.bracketed ? json(l.measured_s) : json(nullptr);
     m["last_stable_step_s"] = l.last_stable_s > 0.0 ? json(l.last_stable_s) : json(nullptr);
     m["first_failed_step_s"] = l.first_failed_s > 0.0 ? json(l.first_failed_s) : json(nullptr);
-    m["theory_undamped_step_s"] = l.theory_undamped_s;
-    m["theory_damped_step_s"] = l.theory_damped_s;
-    m["theory_growth_within_fixed_time_step_s"] = l.theory_growth_s;
+    // Infinite for the L-stable methods: null in JSON, with theory_unbounded saying why.
+    m["theory_undamped_step_s"] = number(l.theory_undamped_s);
+    m["theory_damped_step_s"] = number(l.theory_damped_s);
+    m["theory_growth_within_fixed_time_step_s"] = number(l.theory_growth_s);
+    if (method_is_implicit(l.method)) {
+      m["theory_unbounded"] = true;
+      m["no_failure_up_to_s"] =
+          l.no_failure_up_to_s > 0.0 ? json(l.no_failure_up_to_s) : json(nullptr);
+      m["no_failure_up_to_frame_intervals"] = l.no_failure_up_to_s / st.frame_interval_s;
+      m["steps_probed"] = std::count_if(st.runs.begin(), st.runs.end(), [&](const StabilityRun& r) {
+        return r.method == l.method;
+      });
+      if (l.no_failure_up_to_s > 0.0) {
+        char text[160];
+        std::snprintf(text, sizeof text, "no failure up to %.4g ms (%.3g frame intervals)",
+                      1e3 * l.no_failure_up_to_s, l.no_failure_up_to_s / st.frame_interval_s);
+        m["summary"] = text;
+      }
+    }
     if (l.bracketed && l.theory_damped_s > 0.0) {
       m["measured_over_theory_damped"] = l.measured_s / l.theory_damped_s;
     }
@@ -223,7 +249,12 @@ void log_stability_table(const Log& log, const StabilityStudy& st) {
   log.line("stability: omega_max = %.6g rad/s; fixed time %.4g s; growth factor %g",
            st.spectrum.fastest.omega_rad_s, st.duration_s, st.growth_factor);
   for (const StabilityLimit& l : st.limits) {
-    if (l.bracketed) {
+    if (method_is_implicit(l.method) && l.no_failure_up_to_s > 0.0) {
+      log.line("stability: %-8s no failure up to %.4g ms (%.3g frame intervals, h omega_max %.0f)",
+               method_name(l.method), 1e3 * l.no_failure_up_to_s,
+               l.no_failure_up_to_s / st.frame_interval_s,
+               l.no_failure_up_to_s * st.spectrum.fastest.omega_rad_s);
+    } else if (l.bracketed) {
       log.line(
           "stability: %-8s measured failure step %.4g ms (stable %.4g, failed %.4g); theory: "
           "undamped %.4g ms, with damping %.4g ms, growth x%g within the fixed time %.4g ms",
@@ -264,7 +295,16 @@ double sweep_start_step_s(Method m, const LatticeSpectrum& sp, const StabilitySt
 WorkPrecisionConfig work_precision_config(const Scene& scene, const Plan& plan,
                                           const LatticeSpectrum& sp, const StabilityStudy* st) {
   WorkPrecisionConfig c;
-  for (Method m : c.methods) c.start_step_s[m] = sweep_start_step_s(m, sp, st);
+  // Explicit methods start past their failure step; implicit ones at the frame interval
+  // (run_work_precision's default for them: they have no failure step).
+  for (Method m : c.methods) {
+    if (!method_is_implicit(m)) c.start_step_s[m] = sweep_start_step_s(m, sp, st);
+  }
+  // Implicit runs keep the scene's Newton tolerance at the step it was set for (the
+  // scene's dt_s when its method is implicit, else the frame interval) and tighten it
+  // below (work_precision.hpp).
+  c.implicit_newton_tol_step_s =
+      method_is_implicit(scene.integrator.method) ? scene.integrator.dt_s : 1.0 / scene.fps;
   // Bullet integrates symplectic Euler: stable for undamped modes while h omega < 2.
   c.bullet_start_step_s = kSweepStartFactor * 2.0 / sp.fastest.omega_rad_s;
   c.rtols = plan.rtols;
@@ -287,7 +327,13 @@ void log_row(const Log& log, const WorkPrecisionRow& r) {
     std::snprintf(what, sizeof what, "adaptive rtol %.0e", r.setting);
   else
     std::snprintf(what, sizeof what, "fixed h %.4g ms", 1e3 * r.setting);
-  if (r.ok()) {
+  if (r.ok() && r.newton_iterations > 0) {
+    log.line(
+        "work-precision %-8s %-20s ok: error %.3g mm RMS (max %.3g), %.3g s, %lld force "
+        "evaluations, %lld Newton iterations, %lld solves, %lld factorizations, %d repeat(s)",
+        r.method.c_str(), what, r.error_rms_mm, r.error_max_mm, r.wall_s, r.force_evals,
+        r.newton_iterations, r.linear_solves, r.factorizations, r.repeats);
+  } else if (r.ok()) {
     log.line(
         "work-precision %-8s %-20s ok: error %.3g mm RMS (max %.3g), %.3g s, %lld force "
         "evaluations, %d repeat(s)",
@@ -299,15 +345,32 @@ void log_row(const Log& log, const WorkPrecisionRow& r) {
 }
 
 json cost_json(const CostAtError& c) {
-  return {{"wall_s", number(c.wall_s)},
-          {"cpu_s", number(c.cpu_s)},
-          {"force_evals", number(c.force_evals)},
-          {"basis", c.basis},
-          {"setting", number(c.setting)}};
+  json j = {{"wall_s", number(c.wall_s)},
+            {"cpu_s", number(c.cpu_s)},
+            {"force_evals", number(c.force_evals)},
+            {"basis", c.basis},
+            {"setting", number(c.setting)}};
+  if (is_implicit_name(c.method)) {
+    j["newton_iterations"] = number(c.newton_iterations);
+    j["linear_solves"] = number(c.linear_solves);
+    j["factorizations"] = number(c.factorizations);
+  }
+  return j;
+}
+
+// An implicit method's cheapest fixed run at the frame interval: it meets the target
+// with the longest frame-aligned step there is, so its cost there is set by the frames
+// (fixed steps land on them), not by stability or accuracy.
+void mark_frame_limited(CostAtError& c, double frame_interval_s) {
+  if (!c.adaptive && c.basis == "cheapest_run" && is_implicit_name(c.method) &&
+      std::abs(c.setting - frame_interval_s) <= 1e-9 * frame_interval_s) {
+    c.basis = "frame_limited";
+  }
 }
 
 // For one target: each curve's cost, each method's best curve, ratios to the fastest.
-json equal_error_json(const std::vector<WorkPrecisionRow>& rows, double target_mm) {
+json equal_error_json(const std::vector<WorkPrecisionRow>& rows, double target_mm,
+                      double frame_interval_s) {
   json j;
   j["target_rms_mm"] = target_mm;
   json methods = json::object();
@@ -315,8 +378,9 @@ json equal_error_json(const std::vector<WorkPrecisionRow>& rows, double target_m
   double fastest_s = std::numeric_limits<double>::infinity();
   std::map<std::string, double> best_s, best_cpu_s;
   for (const char* name : kCurveNames) {
-    const CostAtError fixed = cost_at_error(rows, name, false, target_mm);
+    CostAtError fixed = cost_at_error(rows, name, false, target_mm);
     const CostAtError adaptive = cost_at_error(rows, name, true, target_mm);
+    mark_frame_limited(fixed, frame_interval_s);
     const bool any_rows = std::any_of(rows.begin(), rows.end(),
                                       [&](const WorkPrecisionRow& r) { return r.method == name; });
     if (!any_rows) continue;
@@ -328,6 +392,11 @@ json equal_error_json(const std::vector<WorkPrecisionRow>& rows, double target_m
     m["wall_s"] = number(best.wall_s);
     m["cpu_s"] = number(best.cpu_s);
     m["force_evals"] = number(best.force_evals);
+    if (is_implicit_name(name)) {
+      m["newton_iterations"] = number(best.newton_iterations);
+      m["linear_solves"] = number(best.linear_solves);
+      m["factorizations"] = number(best.factorizations);
+    }
     m["curve"] = std::isfinite(best.wall_s) ? (use_adaptive ? "adaptive" : "fixed") : "none";
     m["basis"] = best.basis;
     methods[name] = m;
@@ -358,6 +427,19 @@ json equal_error_json(const std::vector<WorkPrecisionRow>& rows, double target_m
     j["bullet_time_over_fastest_lattice_method"] = best_s[kBulletMethodName] / fastest_s;
     j["bullet_cpu_time_over_fastest_lattice_method"] =
         best_cpu_s[kBulletMethodName] / best_cpu_s[fastest];
+  }
+  // The issue-14 figure: the best implicit method against the Bullet skin, same run.
+  std::string best_implicit;
+  for (const char* name : kImplicitNames) {
+    if (best_s.count(name) && (best_implicit.empty() || best_s[name] < best_s[best_implicit])) {
+      best_implicit = name;
+    }
+  }
+  j["best_implicit_method"] = best_implicit.empty() ? json(nullptr) : json(best_implicit);
+  if (!best_implicit.empty() && best_s.count(kBulletMethodName)) {
+    j["best_implicit_time_over_bullet"] = best_s[best_implicit] / best_s[kBulletMethodName];
+    j["best_implicit_cpu_time_over_bullet"] =
+        best_cpu_s[best_implicit] / best_cpu_s[kBulletMethodName];
   }
   return j;
 }
@@ -413,7 +495,7 @@ json work_precision_json(const WorkPrecisionStudy& wp, const Scene& base) {
       "limit the error is transient growth, not truncation, so the 3 smallest steps show "
       "the order";
   json targets = json::array();
-  for (double t : kTargetsMm) targets.push_back(equal_error_json(wp.rows, t));
+  for (double t : kTargetsMm) targets.push_back(equal_error_json(wp.rows, t, 1.0 / base.fps));
   j["at_equal_error"] = targets;
   // What the CSV's fixed columns leave out: repeats, CPU time, steps, why a run failed.
   json runs = json::array();
@@ -426,6 +508,9 @@ json work_precision_json(const WorkPrecisionStudy& wp, const Scene& base) {
                     {"wall_s", number(r.wall_s)},
                     {"cpu_s", number(r.cpu_s)},
                     {"steps", r.steps},
+                    {"newton_iterations", r.newton_iterations},
+                    {"linear_solves", r.linear_solves},
+                    {"factorizations", r.factorizations},
                     {"reason", r.reason}});
   }
   j["runs"] = runs;
@@ -454,6 +539,17 @@ void log_equal_error(const Log& log, const json& wp) {
         name.c_str(), m["wall_s"].get<double>(), m["cpu_s"].get<double>(),
         m["force_evals"].get<double>(), m["curve"].get<std::string>().c_str(),
         m["basis"].get<std::string>().c_str(), ratio.get<double>());
+    if (m.contains("newton_iterations") && m["newton_iterations"].is_number()) {
+      log.line("  %-8s %.0f Newton iterations, %.0f linear solves, %.0f factorizations",
+               name.c_str(), m["newton_iterations"].get<double>(), m["linear_solves"].get<double>(),
+               m["factorizations"].get<double>());
+    }
+  }
+  if (headline.contains("best_implicit_time_over_bullet")) {
+    log.line("  best implicit method (%s) over the Bullet skin: %.3g x wall time, %.3g x CPU time",
+             headline["best_implicit_method"].get<std::string>().c_str(),
+             headline["best_implicit_time_over_bullet"].get<double>(),
+             headline["best_implicit_cpu_time_over_bullet"].get<double>());
   }
 }
 
@@ -503,6 +599,9 @@ json scaling_json(const ScalingStudy& sc) {
   for (const ScalingRow& r : sc.rows) {
     rows.push_back({{"mesh", r.mesh},
                     {"step_basis", r.step_basis},
+                    {"method", r.method},
+                    {"newton_iterations", r.newton_iterations},
+                    {"factorizations", r.factorizations},
                     {"nodes", r.nodes},
                     {"dt_s", r.dt_s},
                     {"omega_max_rad_s", r.omega_max_rad_s},
@@ -511,6 +610,22 @@ json scaling_json(const ScalingStudy& sc) {
                     {"status", r.status}});
   }
   j["rows"] = rows;
+  json implicit = json::object();
+  for (const ImplicitScalingFit& f : sc.implicit_fits) {
+    implicit[method_name(f.method)] = {{"dt_s", f.dt_s},
+                                       {"exponent_common_step", number(f.fit.slope)},
+                                       {"r_squared", number(f.fit.r_squared)},
+                                       {"points", f.fit.points},
+                                       {"exponent_coarse_to_fine", number(f.coarse_to_fine)}};
+  }
+  j["implicit"] = implicit;
+  j["implicit_cost"] =
+      "each implicit method on every mesh at one common fixed step (the scene's dt_s when "
+      "its method is implicit, else the frame interval), the scene's Newton settings, "
+      "over implicit_duration_s; wall time per simulated second with the jaw rig's "
+      "subtracted; exponent by log-log least squares over the meshes and from the "
+      "coarsest to the finest alone";
+  j["implicit_duration_s"] = sc.implicit_duration_s;
   return j;
 }
 
@@ -645,17 +760,24 @@ void run_study(const fs::path& scene_file, const fs::path& out_dir, const StudyO
     sc.target_run_s = plan.quick ? 1.5 : 4.0;
     sc.repeats = plan.repeats;
     sc.repeat_budget_s = plan.repeat_budget_s;
+    sc.implicit_dt_s =
+        method_is_implicit(scene.integrator.method) ? scene.integrator.dt_s : 1.0 / scene.fps;
+    sc.implicit_duration_s = plan.scaling_implicit_duration_s;
     const ScalingStudy scaling = run_scaling(scene_file, sc, [&](const ScalingRow& r) {
       log.line(
-          "scaling %-7s %-6s step: %d nodes, h %.4g ms, %.4g s per simulated second "
+          "scaling %-7s %-4s %-15s step: %d nodes, h %.4g ms, %.4g s per simulated second "
           "(skin %.4g) %s",
-          r.mesh.c_str(), r.step_basis.c_str(), r.nodes, 1e3 * r.dt_s, r.wall_s_per_sim_s,
-          r.skin_wall_s_per_sim_s, r.status.c_str());
+          r.mesh.c_str(), r.method.c_str(), r.step_basis.c_str(), r.nodes, 1e3 * r.dt_s,
+          r.wall_s_per_sim_s, r.skin_wall_s_per_sim_s, r.status.c_str());
     });
     write_scaling_csv(scaling, (out.staging() / "scaling.csv").string());
     summary["scaling"] = scaling_json(scaling);
     log.line("scaling: cost ~ nodes^%.3f at a common step, nodes^%.3f at each mesh's own step",
              scaling.common_fit.slope, scaling.own_fit.slope);
+    for (const ImplicitScalingFit& f : scaling.implicit_fits) {
+      log.line("scaling: %s at h %.4g ms: cost ~ nodes^%.3f (coarse to fine alone: %.3f)",
+               method_name(f.method), 1e3 * f.dt_s, f.fit.slope, f.coarse_to_fine);
+    }
   } else if (options.scaling) {
     summary["scaling"] = {{"status", "skipped: scaling needs a skin.face scene"}};
     log.line("scaling: skipped (the scene has no skin.face)");

@@ -59,7 +59,8 @@ class Sweeper {
   }
 
   void fixed_sweep(const std::string& name, double evals_per_step,
-                   const std::vector<long long>& explicit_steps, double start_step_s) {
+                   const std::vector<long long>& explicit_steps, double start_step_s,
+                   double step_ratio) {
     const bool automatic = explicit_steps.empty();
     if (automatic && !(start_step_s > 0.0)) return;
     long long n = automatic ? std::max(1LL, static_cast<long long>(std::ceil(
@@ -75,9 +76,10 @@ class Sweeper {
         record(skipped(name, false, h, predicted_s));
         break;
       }
-      const Scene variant = name == kBulletMethodName
-                                ? bullet_variant(scene_, h)
-                                : fixed_step_variant(scene_, *method_from_name(name), h);
+      const Scene variant =
+          name == kBulletMethodName
+              ? bullet_variant(scene_, h)
+              : with_newton_tolerance(fixed_step_variant(scene_, *method_from_name(name), h));
       const WorkPrecisionRow row = measure(name, false, h, variant);
       record(row);
       if (row.status == kStatusUnavailable) break;
@@ -85,8 +87,7 @@ class Sweeper {
       // solves take ever more iterations, so its cost per step says nothing of a stable one
       // (a loaded machine once skipped every stable Bullet step on that evidence).
       if (row.steps > 0 && row.ok()) seconds_per_step = row.wall_s / static_cast<double>(row.steps);
-      const long long next =
-          std::max(n + 1, std::llround(static_cast<double>(n) * config_.step_ratio));
+      const long long next = std::max(n + 1, std::llround(static_cast<double>(n) * step_ratio));
       if (automatic && row.ok()) {
         const double next_error =
             row.error_rms_mm * std::pow(static_cast<double>(n) / next, curve_order(name));
@@ -112,8 +113,13 @@ class Sweeper {
         record(skipped(name, true, rtol, predicted_s));
         continue;
       }
-      const WorkPrecisionRow row = measure(
-          name, true, rtol, adaptive_variant(scene_, method, rtol, rtol * config_.atol_per_rtol_m));
+      Scene variant = adaptive_variant(scene_, method, rtol, rtol * config_.atol_per_rtol_m);
+      if (method_is_implicit(method)) {
+        variant.integrator.dt_max_s = config_.implicit_dt_max_s > 0.0
+                                          ? config_.implicit_dt_max_s
+                                          : frame_aligned_step(scene_, 1);
+      }
+      const WorkPrecisionRow row = measure(name, true, rtol, variant);
       record(row);
       if (std::isfinite(row.wall_s)) previous_wall_s = row.wall_s;
       previous_rtol = rtol;
@@ -122,6 +128,17 @@ class Sweeper {
 
  private:
   double steps_in_run(double h) const { return std::ceil(scene_.duration_s / h); }
+
+  // An implicit run below the reference step gets a Newton tolerance shrunk as h^p, so
+  // that the Newton error stays in proportion to the truncation error (header).
+  Scene with_newton_tolerance(Scene s) const {
+    const Method m = s.integrator.method;
+    const double h_ref = config_.implicit_newton_tol_step_s;
+    if (method_is_implicit(m) && h_ref > 0.0 && s.integrator.dt_s < h_ref) {
+      s.integrator.newton_tol_m *= std::pow(s.integrator.dt_s / h_ref, method_order(m));
+    }
+    return s;
+  }
 
   MeasuredRun reference_run(long long steps_per_frame) const {
     const double h = frame_aligned_step(scene_, steps_per_frame);
@@ -173,6 +190,9 @@ class Sweeper {
     row.wall_s = run.wall_s;
     row.cpu_s = run.cpu_s;
     row.force_evals = run.force_evals;
+    row.newton_iterations = run.newton_iterations;
+    row.linear_solves = run.linear_solves;
+    row.factorizations = run.factorizations;
     if (run.ok()) {
       const TrajectoryError e = trajectory_error(run.trajectory, study_.reference_trajectory);
       row.error_rms_mm = 1e3 * e.rms_m;
@@ -197,9 +217,20 @@ std::vector<long long> explicit_steps(const WorkPrecisionConfig& c, Method m) {
   return it == c.steps_per_frame.end() ? std::vector<long long>{} : it->second;
 }
 
-double start_step(const WorkPrecisionConfig& c, Method m) {
+// An implicit method has no stability limit: without a given start it starts at the
+// frame interval, the longest frame-aligned step.
+double start_step(const WorkPrecisionConfig& c, const Scene& scene, Method m) {
   const auto it = c.start_step_s.find(m);
-  return it == c.start_step_s.end() ? 0.0 : it->second;
+  if (it != c.start_step_s.end()) return it->second;
+  return method_is_implicit(m) ? frame_aligned_step(scene, 1) : 0.0;
+}
+
+// A cost estimate per fixed step in force evaluations, only to predict a sweep's first
+// run against the budget (later runs use the measured cost per step). Implicit: about 4
+// Newton iterations, each a force evaluation and a solve, and a factorization now and
+// then (~14 solves) on the face.
+double evals_per_step(Method m) {
+  return method_is_implicit(m) ? 12.0 : static_cast<double>(method_stages(m));
 }
 
 }  // namespace
@@ -212,12 +243,13 @@ WorkPrecisionStudy run_work_precision(const Scene& scene, const WorkPrecisionCon
   Sweeper sweeper(scene, config, study, progress);
   sweeper.run_reference(reference_progress);
   for (Method m : config.methods) {
-    sweeper.fixed_sweep(method_name(m), method_stages(m), explicit_steps(config, m),
-                        start_step(config, m));
+    sweeper.fixed_sweep(method_name(m), evals_per_step(m), explicit_steps(config, m),
+                        start_step(config, scene, m),
+                        method_is_implicit(m) ? config.implicit_step_ratio : config.step_ratio);
   }
   for (Method m : config.methods) sweeper.adaptive_sweep(m);
   sweeper.fixed_sweep(kBulletMethodName, kBulletStepInForceEvals, config.bullet_steps_per_frame,
-                      config.bullet_start_step_s);
+                      config.bullet_start_step_s, config.step_ratio);
   return study;
 }
 
@@ -225,8 +257,9 @@ void write_work_precision_csv(const std::vector<WorkPrecisionRow>& rows, const s
   OutputFile f(path);
   f.print("%s\n", kWorkPrecisionHeader);
   for (const WorkPrecisionRow& r : rows) {
-    f.print("%s,%d,%.9g,%.9g,%.9g,%.6g,%lld,%s\n", r.method.c_str(), r.adaptive ? 1 : 0, r.setting,
-            r.error_rms_mm, r.error_max_mm, r.wall_s, r.force_evals, r.status.c_str());
+    f.print("%s,%d,%.9g,%.9g,%.9g,%.6g,%lld,%s,%lld,%lld,%lld\n", r.method.c_str(),
+            r.adaptive ? 1 : 0, r.setting, r.error_rms_mm, r.error_max_mm, r.wall_s, r.force_evals,
+            r.status.c_str(), r.newton_iterations, r.linear_solves, r.factorizations);
   }
   f.close();
 }
@@ -280,6 +313,9 @@ CostAtError cost_at_error(const std::vector<WorkPrecisionRow>& rows, const std::
     out.wall_s = hit.wall_s;
     out.cpu_s = hit.cpu_s;
     out.force_evals = static_cast<double>(hit.force_evals);
+    out.newton_iterations = static_cast<double>(hit.newton_iterations);
+    out.linear_solves = static_cast<double>(hit.linear_solves);
+    out.factorizations = static_cast<double>(hit.factorizations);
     return out;
   }
   const WorkPrecisionRow& miss = **(meets - 1);
@@ -289,9 +325,17 @@ CostAtError cost_at_error(const std::vector<WorkPrecisionRow>& rows, const std::
                                   target_rms_mm);
   out.cpu_s =
       interpolate_loglog(miss.error_rms_mm, miss.cpu_s, hit.error_rms_mm, hit.cpu_s, target_rms_mm);
-  out.force_evals =
-      interpolate_loglog(miss.error_rms_mm, static_cast<double>(miss.force_evals), hit.error_rms_mm,
-                         static_cast<double>(hit.force_evals), target_rms_mm);
+  // A count, log-log along the same segment; a zero count (explicit curves' Newton
+  // work) stays zero.
+  auto count_at_target = [&](long long at_miss, long long at_hit) {
+    if (at_miss <= 0 || at_hit <= 0) return static_cast<double>(at_hit);
+    return interpolate_loglog(miss.error_rms_mm, static_cast<double>(at_miss), hit.error_rms_mm,
+                              static_cast<double>(at_hit), target_rms_mm);
+  };
+  out.force_evals = count_at_target(miss.force_evals, hit.force_evals);
+  out.newton_iterations = count_at_target(miss.newton_iterations, hit.newton_iterations);
+  out.linear_solves = count_at_target(miss.linear_solves, hit.linear_solves);
+  out.factorizations = count_at_target(miss.factorizations, hit.factorizations);
   return out;
 }
 

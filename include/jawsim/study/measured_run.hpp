@@ -29,9 +29,14 @@ struct MeasuredRun {
   double cpu_s = 0.0;
   long long force_evals = 0;  ///< of one run (runs are deterministic)
   long long steps = 0;        ///< accepted + rejected steps
-  double sim_time_s = 0.0;    ///< simulated time reached
-  int repeats = 0;            ///< runs the median is over
-  Trajectory trajectory;      ///< every frame, when recorded and ok
+  /// Implicit methods' work of one run (0 for explicit ones and the Bullet skin): Newton
+  /// iterations, linear solves, numeric factorizations of the Newton matrix.
+  long long newton_iterations = 0;
+  long long linear_solves = 0;
+  long long factorizations = 0;
+  double sim_time_s = 0.0;  ///< simulated time reached
+  int repeats = 0;          ///< runs the median is over
+  Trajectory trajectory;    ///< every frame, when recorded and ok
   bool ok() const { return status == kStatusOk; }
 };
 

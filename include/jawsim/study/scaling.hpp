@@ -15,10 +15,18 @@
 /// frame intervals, at least min_steps steps); the jaw rig (Bullet) costs the same on
 /// every mesh, and its wall time over the same span, from a rig-only run, is subtracted
 /// before fitting (skin_wall_s_per_sim_s).
+///
+/// A third rule for the implicit methods (implicit_methods, default bdf2): every mesh at
+/// one common step implicit_dt_s (the study passes the scene's dt_s when its method is
+/// implicit, else the frame interval), over implicit_duration_s, step_basis
+/// "implicit_common". Their step is not bound by stability, so this is the cost a user
+/// pays on each mesh at the same setting; the exponent is fitted per method, and also
+/// given from the coarsest to the finest mesh alone.
 
 #include "jawsim/study/loglog.hpp"
 #include "jawsim/study/scene_variants.hpp"
 
+#include <cmath>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -35,11 +43,17 @@ struct ScalingConfig {
   double step_fraction = 0.8;  ///< of RK4's theoretical limit
   int repeats = 3;
   double repeat_budget_s = 15.0;
+  std::vector<Method> implicit_methods = {Method::kBdf2};
+  double implicit_dt_s = 0.0;  ///< common step, s (<= 0: the frame interval)
+  /// Simulated time of the implicit runs, s (> 0; whole frames). The fine face costs
+  /// about 1 s per factorization: 0.6 s there is about 30-50 s of wall time.
+  double implicit_duration_s = 0.6;
 };
 
 struct ScalingRow {
-  std::string mesh;        ///< study_mesh_name
-  std::string step_basis;  ///< "common" or "own"
+  std::string mesh;            ///< study_mesh_name
+  std::string step_basis;      ///< "common", "own" or "implicit_common"
+  std::string method = "rk4";  ///< the integrator of the run
   int nodes = 0, springs = 0, anchors = 0;
   double omega_max_rad_s = 0.0;
   double dt_s = 0.0;
@@ -49,7 +63,18 @@ struct ScalingRow {
   double wall_s_per_sim_s = 0.0;
   double skin_wall_s_per_sim_s = 0.0;  ///< (wall - rig) / sim time
   long long force_evals = 0;
+  long long newton_iterations = 0;  ///< implicit methods' work (0 for RK4)
+  long long linear_solves = 0;
+  long long factorizations = 0;
   std::string status;
+};
+
+/// The implicit rule's fit for one method.
+struct ImplicitScalingFit {
+  Method method = Method::kBdf2;
+  double dt_s = 0.0;
+  LogLogFit fit;                         ///< over every mesh
+  double coarse_to_fine = std::nan("");  ///< two-point exponent, smallest to largest mesh
 };
 
 struct ScalingStudy {
@@ -57,6 +82,8 @@ struct ScalingStudy {
   LogLogFit common_fit;  ///< skin wall per simulated second against nodes, common step
   LogLogFit own_fit;     ///< the same, each mesh at its own step
   double common_dt_s = 0.0;
+  std::vector<ImplicitScalingFit> implicit_fits;
+  double implicit_duration_s = 0.0;  ///< simulated time of the implicit runs, s
 };
 
 using ScalingProgress = std::function<void(const ScalingRow&)>;
@@ -66,7 +93,8 @@ ScalingStudy run_scaling(const std::filesystem::path& scene_file, const ScalingC
                          const ScalingProgress& progress = {});
 
 /// scaling.csv: mesh,step_basis,nodes,springs,anchors,omega_max_rad_s,dt_s,sim_time_s,wall_s,
-/// rig_wall_s,wall_s_per_sim_s,skin_wall_s_per_sim_s,force_evals,status.
+/// rig_wall_s,wall_s_per_sim_s,skin_wall_s_per_sim_s,force_evals,status, then (added at
+/// the end) method,newton_iterations,linear_solves,factorizations.
 void write_scaling_csv(const ScalingStudy& study, const std::string& path);
 
 }  // namespace jawsim

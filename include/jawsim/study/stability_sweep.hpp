@@ -18,6 +18,16 @@
 /// reaches the factor within the fixed time (theory: growth_step_s). With damping they do
 /// have a stable interval, Euler h < 2 zeta / omega for every mode, the binding one being
 /// the mode that is least damped for its stiffness (LatticeSpectrum::least_damped).
+///
+/// The implicit methods (backward_euler, bdf2) are L-stable: theory puts no limit on
+/// their step. They are probed with the same criteria on a ladder of steps: from RK4's
+/// theoretical limit up by factors of 2 while below the frame interval, then at
+/// implicit_frame_multiples of the frame interval (the rig is then built with a frame
+/// period of the step rounded up to whole frames, so that it keeps the history a step
+/// that long needs). A step that fails is bisected against the last stable one as for
+/// the explicit methods; when none fails, the limit says "no failure up to" the longest
+/// step probed. A Newton iteration that does not converge counts as a failure
+/// (criterion "newton"): the run could not go on at that step.
 
 #include "jawsim/scene/scene.hpp"
 #include "jawsim/study/spectrum.hpp"
@@ -29,7 +39,11 @@
 namespace jawsim {
 
 struct StabilityConfig {
-  std::vector<Method> methods = {Method::kEuler, Method::kMidpoint, Method::kRk4};
+  std::vector<Method> methods = {Method::kEuler, Method::kMidpoint, Method::kRk4,
+                                 Method::kBackwardEuler, Method::kBdf2};
+  /// Implicit methods: the steps probed beyond the ladder below the frame interval, as
+  /// multiples of the frame interval 1/fps (each > 0).
+  std::vector<double> implicit_frame_multiples = {1.0, 2.0, 4.0};
   double growth_factor = 10.0;  ///< displacement factor (energy: its square), > 1
   /// The fixed time of every run, s; <= 0: steps_at_rk4_limit steps of RK4's theoretical
   /// limit (stable_step_s over the extremal modes).
@@ -49,7 +63,7 @@ struct StabilityRun {
   double dt_s = 0.0;
   double h_omega_max = 0.0;          ///< dt_s * omega_max
   std::string status;                ///< "stable", "failed" or kStatusSkippedBudget
-  std::string criterion;             ///< failed: "diverged", "displacement" or "energy"
+  std::string criterion;             ///< failed: "diverged", "newton", "displacement", "energy"
   std::string phase;                 ///< "bracket" or "bisect"
   double displacement_growth = 0.0;  ///< max displacement / reference's (up to the stop)
   double energy_growth = 0.0;        ///< max kinetic energy / reference's
@@ -66,6 +80,9 @@ struct StabilityLimit {
   double last_stable_s = 0.0;   ///< largest stable step below the first failure (0: none)
   double first_failed_s = 0.0;  ///< smallest failed step (0: none)
   double measured_s = 0.0;      ///< sqrt(last_stable * first_failed) when bracketed
+  /// Implicit methods (L-stable; their theory_* steps are infinite): the longest step
+  /// probed when none failed, s (0 otherwise).
+  double no_failure_up_to_s = 0.0;
   /// Theory: the undamped fastest mode (RK4: 2 sqrt(2)/omega_max; Euler, midpoint: 0).
   double theory_undamped_s = 0.0;
   /// Theory with damping: min over the extremal modes of stable_step_s (0: none).
@@ -77,7 +94,8 @@ struct StabilityLimit {
 
 struct StabilityStudy {
   LatticeSpectrum spectrum;
-  double duration_s = 0.0;  ///< the fixed time of every run
+  double duration_s = 0.0;        ///< the fixed time of every run
+  double frame_interval_s = 0.0;  ///< 1 / fps of the scene
   double growth_factor = 0.0;
   double reference_dt_s = 0.0;  ///< RK4 step of the reference run
   double reference_displacement_m = 0.0;

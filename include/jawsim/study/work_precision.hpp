@@ -15,6 +15,17 @@
 /// force evaluations. Every run is listed, failed ones with their status.
 /// Fixed steps divide each frame interval into n equal steps (h = 1 / (fps n)), so the
 /// step a run takes is the one it reports. Adaptive runs use atol = rtol * atol_per_rtol_m.
+///
+/// The implicit methods (backward_euler, bdf2) have no stability limit: their automatic
+/// fixed sweeps start at the frame interval (n = 1) and halve the step (implicit_step_ratio).
+/// Their Newton tolerance follows the step so that it never floors the curve: at
+/// h < implicit_newton_tol_step_s a run's newton_tol_m is the scene's times
+/// (h / implicit_newton_tol_step_s)^p (p the method's order: the truncation error falls
+/// as h^p, and the Newton error is kept in the same proportion to it); at longer steps it
+/// is the scene's own. Their adaptive runs may step up to implicit_dt_max_s (the scene's
+/// dt_max_s is set for explicit methods). Their cost is also counted in Newton
+/// iterations, linear solves and factorizations: a force evaluation is not their unit of
+/// work (one factorization of the default face costs about 14 solves).
 
 #include "jawsim/scene/scene.hpp"
 #include "jawsim/study/measured_run.hpp"
@@ -33,7 +44,7 @@ inline constexpr const char* kBulletMethodName = "bullet";
 
 /// One row of work_precision.csv.
 struct WorkPrecisionRow {
-  std::string method;  ///< "euler", "midpoint", "rk4" or kBulletMethodName
+  std::string method;  ///< a method_name() or kBulletMethodName
   bool adaptive = false;
   double setting = 0.0;  ///< fixed: the step, s; adaptive: rtol
   double error_rms_mm = std::numeric_limits<double>::quiet_NaN();
@@ -41,6 +52,10 @@ struct WorkPrecisionRow {
   double wall_s = std::numeric_limits<double>::quiet_NaN();
   double cpu_s = std::numeric_limits<double>::quiet_NaN();  ///< summary only, not the CSV
   long long force_evals = 0;
+  /// Implicit methods' work (0 for the explicit ones and the Bullet skin).
+  long long newton_iterations = 0;
+  long long linear_solves = 0;
+  long long factorizations = 0;
   std::string status = kStatusOk;  ///< kStatusOk, kStatusDiverged, kStatusSkippedBudget, ...
   std::string reason;              ///< why not ok (summary, not the CSV)
   long long steps = 0;
@@ -49,13 +64,21 @@ struct WorkPrecisionRow {
 };
 
 struct WorkPrecisionConfig {
-  std::vector<Method> methods = {Method::kEuler, Method::kMidpoint, Method::kRk4};
+  std::vector<Method> methods = {Method::kEuler, Method::kMidpoint, Method::kRk4,
+                                 Method::kBackwardEuler, Method::kBdf2};
   /// Fixed steps as steps per frame interval n, per method. A method absent here gets an
   /// automatic sweep: n from the largest frame-aligned step <= start_step_s[method] up by
-  /// step_ratio, until max_fixed_runs, the budget, or the error floor.
+  /// step_ratio (implicit methods: implicit_step_ratio), until max_fixed_runs, the budget,
+  /// or the error floor. An explicit method without a start step gets no fixed runs; an
+  /// implicit one starts at the frame interval.
   std::map<Method, std::vector<long long>> steps_per_frame;
   std::map<Method, double> start_step_s;
   double step_ratio = 1.4142135623730951;
+  double implicit_step_ratio = 2.0;  ///< n = 1, 2, 4, 8, ...
+  /// Step at and above which implicit runs keep the scene's newton_tol_m, s (<= 0: always).
+  double implicit_newton_tol_step_s = 0.0;
+  /// Largest adaptive step of the implicit methods, s (<= 0: the frame interval).
+  double implicit_dt_max_s = 0.0;
   int max_fixed_runs = 8;
   std::vector<double> rtols = {1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8};
   double atol_per_rtol_m = 0.01;  ///< atol_m = rtol * this
@@ -103,9 +126,11 @@ WorkPrecisionStudy run_work_precision(const Scene& scene, const WorkPrecisionCon
                                       const WorkPrecisionProgress& progress = {},
                                       const ReferenceProgress& reference_progress = {});
 
-/// The exact header of work_precision.csv.
+/// The exact header of work_precision.csv: the contract's first eight columns, then the
+/// implicit methods' work (added at the end, so readers of the first eight still work).
 inline constexpr const char* kWorkPrecisionHeader =
-    "method,adaptive,setting,error_rms_mm,error_max_mm,wall_s,force_evals,status";
+    "method,adaptive,setting,error_rms_mm,error_max_mm,wall_s,force_evals,status,"
+    "newton_iterations,linear_solves,factorizations";
 
 /// Writes work_precision.csv, one row per run (unknown numbers as "nan").
 void write_work_precision_csv(const std::vector<WorkPrecisionRow>& rows, const std::string& path);
@@ -134,6 +159,10 @@ struct CostAtError {
   double wall_s = std::numeric_limits<double>::quiet_NaN();
   double cpu_s = std::numeric_limits<double>::quiet_NaN();
   double force_evals = std::numeric_limits<double>::quiet_NaN();
+  /// Implicit methods' work, interpolated the same way (0 for explicit curves).
+  double newton_iterations = std::numeric_limits<double>::quiet_NaN();
+  double linear_solves = std::numeric_limits<double>::quiet_NaN();
+  double factorizations = std::numeric_limits<double>::quiet_NaN();
   double setting = std::numeric_limits<double>::quiet_NaN();  ///< of the run at or below
 };
 CostAtError cost_at_error(const std::vector<WorkPrecisionRow>& rows, const std::string& method,
