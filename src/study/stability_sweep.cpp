@@ -246,13 +246,13 @@ class Sweep {
 
   static std::string implicit_meaning(Method method) {
     const std::string why = method == Method::kBackwardEuler
-                                ? "R(z) = 1 / (1 - z): |R| < 1 on the whole left half-plane"
+                                ? "R(z) = 1 / (1 - z): |R| < 1 on the whole left half-plane "
+                                  "and R -> 0 as |z| -> infinity"
                                 : "the roots of (3/2 - z) r^2 - 2 r + 1/2 lie inside the unit "
-                                  "circle for every Re z <= 0";
+                                  "circle for every Re z <= 0 and tend to 0 as |z| -> infinity";
     return std::string(method_name(method)) + " is L-stable (" + why +
-           ", and they tend to 0 as |z| -> infinity): theory gives no step limit; a failure "
-           "here would be the Newton iteration's (it did not converge) or a nonlinear "
-           "instability";
+           "): theory gives no step limit; a failure here would be the Newton iteration's (it "
+           "did not converge) or a nonlinear instability";
   }
 
   // The budget's cost model per step in force evaluations (implicit: a few Newton
