@@ -48,8 +48,8 @@ jawsim_add_stage(lattice PUBLIC Eigen3::Eigen PRIVATE CHOLMOD::CHOLMOD ${CMAKE_D
 jawsim_add_stage(mesh PRIVATE assimp::assimp nlohmann_json::nlohmann_json)
 jawsim_add_stage(face PRIVATE nlohmann_json::nlohmann_json)
 jawsim_add_stage(rig PRIVATE PkgConfig::BULLET)
-# The food in the mouth: a bed of columns against the rig's teeth (Bullet allowed, unused).
-jawsim_add_stage(food)
+# The food in the mouth: a tetrahedral soft body in the rig's Bullet world.
+jawsim_add_stage(food PRIVATE PkgConfig::BULLET)
 jawsim_add_stage(bullet PRIVATE PkgConfig::BULLET)
 jawsim_add_stage(scene PRIVATE nlohmann_json::nlohmann_json)
 # glTF export and the offline viewer page (issue 17).

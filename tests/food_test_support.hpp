@@ -25,6 +25,8 @@ inline JawRigSpec plate_press(double gap_m, double servo_N, double speed_m_s,
   JawRigSpec spec;
   spec.geometry = g;
   spec.gravity_W = Vec3::Zero();
+  spec.bullet.deformable_world = true;  // the food joins the rig's world
+  spec.bullet.dt_s = 2.5e-4;            // the food's explicit update: mass scaling S ~ 1/h^2
   for (auto& l : spec.joint.limits) l = AxisLimit{0.0, 0.0};
   spec.joint.limits[kVertical] = AxisLimit{-0.02, 0.02};
   spec.servo.max_force_N = servo_N;
@@ -42,7 +44,9 @@ inline FoodSpec food_cube(double E_Pa) {
   f.start = FoodStart::kLeftMolars;
   f.young_modulus_Pa = E_Pa;
   f.strength_Pa = 1e12;
-  f.columns = 6;
+  f.columns = 4;
+  f.friction = 0.0;    // frictionless plates: uniaxial stress, E A strain / h exactly
+  f.damping_s = 1e-3;  // 5 % of the stress at a 5 /s strain rate on a 10 mm cube
   return f;
 }
 

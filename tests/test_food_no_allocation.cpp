@@ -1,5 +1,6 @@
-// FoodBody::before_step allocates nothing: the rig calls it before every Bullet step.
-// Global operator new is counted around the steps (a binary of its own).
+// The food's steps allocate nothing: the rig calls the soft body's food adapter before
+// and after every Bullet step. Global operator new is counted around the food's own
+// calls (Bullet's deformable solver sizes its arrays as contacts come and go).
 
 #include "food_test_support.hpp"
 
@@ -12,6 +13,24 @@ namespace {
 
 using namespace jawsim::testing;
 
+/// Counts the allocations inside the food's calls, between the rig and Bullet.
+class CountingFood final : public RigWorldMember {
+ public:
+  explicit CountingFood(FoodBody& f) : food(f) {}
+  void before_bullet_step(double t, double h) override {
+    const long a = jawsim::testing::allocations();
+    food.before_bullet_step(t, h);
+    inside += jawsim::testing::allocations() - a;
+  }
+  void after_bullet_step(double t, double h) override {
+    const long a = jawsim::testing::allocations();
+    food.after_bullet_step(t, h);
+    inside += jawsim::testing::allocations() - a;
+  }
+  FoodBody& food;
+  long inside = 0;
+};
+
 TEST(FoodBody, StepsAllocateNothingWhileSqueezingCrushingAndLettingGo) {
   // A sticky, viscous, brittle cube pressed, crushed and released: every branch runs.
   FoodSpec f = food_cube(5e6);
@@ -22,23 +41,15 @@ TEST(FoodBody, StepsAllocateNothingWhileSqueezingCrushingAndLettingGo) {
       0.012, 60.0, 0.05,
       {key(0.0, kVertical, 0.0), key(0.05, kVertical, 0.0), key(0.35, kVertical, 0.006),
        key(0.6, kVertical, 0.006), key(0.9, kVertical, -0.004), key(5.0, kVertical, -0.004)});
-  FoodBody food(f, jaw);
-  // The mandible's poses from a rig run without the food, replayed into the food alone.
   JawRig rig(jaw, 0.01);
-  std::vector<Iso3> poses;
-  while (rig.time_s() < 1.2) {
-    rig.prepare(rig.time_s() + rig.step_s());
-    poses.push_back(rig.mandible_pose());
-  }
-  // The press with no food closes to its 6 mm target: 4 mm into where the cube would be.
-  double force = 0.0;
-  const long before = jawsim::testing::allocations();
-  for (std::size_t k = 0; k < poses.size(); ++k) {
-    force += food.before_step(static_cast<double>(k) * 1e-3, 1e-3, poses[k]).force_W.norm();
-  }
-  EXPECT_EQ(jawsim::testing::allocations() - before, 0);
-  EXPECT_GT(force, 0.0);
-  EXPECT_EQ(food.stats().breaking_strokes, 1);
+  FoodBody food(f, jaw);
+  food.attach(rig);
+  CountingFood counting(food);
+  rig.set_member(&counting);
+  rig.prepare(1.2);
+  EXPECT_EQ(counting.inside, 0);
+  EXPECT_GT(food.stats().peak_bite_force_N, 1.0);
+  EXPECT_GE(food.stats().breaking_strokes, 1);  // the crushing branch ran
 }
 
 }  // namespace

@@ -1,10 +1,22 @@
-// The food's bed of columns against the teeth; see food_body.hpp for the model.
+// The food as a tetrahedral Bullet soft body in the jaw rig's world; see
+// food_body.hpp for the model. Bullet stays inside this file.
 
 #include "jawsim/food/food_body.hpp"
+
+#include <BulletSoftBody/btDeformableBodySolver.h>
+#include <BulletSoftBody/btDeformableLagrangianForce.h>
+#include <BulletSoftBody/btDeformableMultiBodyDynamicsWorld.h>
+#include <BulletSoftBody/btDeformableNeoHookeanForce.h>
+#include <BulletSoftBody/btSoftBody.h>
+#include <btBulletDynamicsCommon.h>
+
+#include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <set>
 #include <sstream>
 
 namespace jawsim {
@@ -14,22 +26,12 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 /// A stroke starts when the bite force passes this, N: contact jitter is not a chew.
 constexpr double kStrokeForce_N = 1.0;
-/// Stretch floor of the elastic law (its stress is 133 E there): keeps it finite.
-constexpr double kMinStretch = 0.05;
-/// Triangles of the teeth within this of the footprint (in X and Z) are kept.
-constexpr double kSiteMargin_m = 0.02;
 
 std::string mm(double x_m) {
   std::ostringstream os;
   os.precision(3);
   os << x_m * 1e3 << " mm";
   return os.str();
-}
-
-/// Nominal compressive stress over E of the incompressible Neo-Hookean law.
-double neo_hookean(double lambda) {
-  const double l = std::max(lambda, kMinStretch);
-  return (1.0 / l / l - l) / 3.0;
 }
 
 /// Moeller-Trumbore along the vertical line through p (direction d): the line
@@ -45,20 +47,6 @@ double cross_line(const Vec3& p, const Vec3& d, const Vec3& a, const Vec3& e1, c
   const double v = d.dot(r) / det;
   if (v < 0.0 || u + v > 1.0) return std::numeric_limits<double>::quiet_NaN();
   return e2.dot(r) / det;
-}
-
-/// The lowest (want_max false) or highest crossing of the vertical line through p
-/// with the triangles; false if none.
-bool vertical_crossing(const Vec3& p, const Vec3& d, const Vec3* a, const Vec3* e1, const Vec3* e2,
-                       std::size_t n, bool want_max, double& out) {
-  bool hit = false;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double s = cross_line(p, d, a[i], e1[i], e2[i]);
-    if (std::isnan(s)) continue;
-    if (!hit || (want_max ? s > out : s < out)) out = s;
-    hit = true;
-  }
-  return hit;
 }
 
 Eigen::AlignedBox3d bounds(const TriangleMesh& m) {
@@ -154,133 +142,201 @@ double equivalent_diameter(double volume_m3) {
 
 }  // namespace
 
+namespace {
+
+/// Whether the vertical line through p crosses the teeth (each at pose X_SB), and the
+/// lowest (want_max false) or highest crossing height, S.
+bool teeth_crossing(const std::vector<TriangleMesh>& teeth, const Iso3& X_SB, const Vec3& p,
+                    bool want_max, double& y) {
+  const Vec3 d(0, 1, 0);
+  bool hit = false;
+  for (const TriangleMesh& m : teeth) {
+    for (const auto& t : m.triangles) {
+      const Vec3 a = X_SB * m.vertices[static_cast<std::size_t>(t[0])];
+      const Vec3 e1 = X_SB * m.vertices[static_cast<std::size_t>(t[1])] - a;
+      const Vec3 e2 = X_SB * m.vertices[static_cast<std::size_t>(t[2])] - a;
+      const double s = cross_line(Vec3(p.x(), 0.0, p.z()), d, a, e1, e2);
+      if (std::isnan(s)) continue;
+      if (!hit || (want_max ? s > y : s < y)) y = s;
+      hit = true;
+    }
+  }
+  return hit;
+}
+
+/// Whether p lies inside the closed shape (sphere, box, or mesh by crossing parity).
+bool inside_shape(const FoodSpec& s, const TriangleMesh& base, const Vec3& p) {
+  switch (s.shape) {
+    case FoodShape::kSphere: return p.norm() < s.radius_m;
+    case FoodShape::kBox: return true;
+    case FoodShape::kMesh: break;
+  }
+  // The ray starts a hair off p so that it never runs exactly along a triangle's edge
+  // (a box's face diagonals pass through the cells' centres).
+  int crossings = 0;
+  const Vec3 d(0, 1, 0);
+  const Vec3 q = p + 1e-7 * Vec3(1.0, 0.0, std::sqrt(2.0));
+  for (const auto& t : base.triangles) {
+    const Vec3& a = base.vertices[static_cast<std::size_t>(t[0])];
+    const double r = cross_line(q, d, a, base.vertices[static_cast<std::size_t>(t[1])] - a,
+                                base.vertices[static_cast<std::size_t>(t[2])] - a);
+    if (!std::isnan(r) && r > 0.0) ++crossings;
+  }
+  return crossings % 2 == 1;
+}
+
+double tet_volume(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
+  return (b - a).dot((c - a).cross(d - a)) / 6.0;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------
+// Geometry and placement (no Bullet).
+
 FoodBody::FoodBody(const FoodSpec& spec, const JawRigSpec& jaw)
-    : spec_(spec),
-      base_(base_shape(spec)),
-      classes_(spec.comminution, 1.0, 2.0, 1.0, 1.0) {  // replaced below
+    : spec_(spec), classes_(spec.comminution, 1.0, 2.0, 1.0, 1.0) {  // replaced below
   if (!jaw.geometry) throw std::invalid_argument("FoodBody: the jaw has no geometry");
-  const JawGeometry& g = *jaw.geometry;
-  const FoodStart side = spec.start == FoodStart::kFeed ? spec.feed_side : spec.start;
-  site_S_ = molar_site(g, side);
-
-  // Columns over the footprint's bounding rectangle; rest lengths from the shape.
-  const Eigen::AlignedBox3d box = bounds(base_);
-  const int n = spec.columns;
-  const double dx = box.sizes().x() / n, dz = box.sizes().z() / n;
-  std::vector<Vec3> a, e1, e2;
-  for (const auto& t : base_.triangles) {
-    a.push_back(base_.vertices[static_cast<std::size_t>(t[0])]);
-    e1.push_back(base_.vertices[static_cast<std::size_t>(t[1])] - a.back());
-    e2.push_back(base_.vertices[static_cast<std::size_t>(t[2])] - a.back());
-  }
-  for (int i = 0; i < n; ++i) {
-    for (int k = 0; k < n; ++k) {
-      Column c;
-      c.u = box.min().x() + (i + 0.5) * dx;
-      c.w = box.min().z() + (k + 0.5) * dz;
-      c.a0 = dx * dz;
-      if (spec.shape == FoodShape::kSphere) {
-        const double d2 = c.u * c.u + c.w * c.w, r2 = spec.radius_m * spec.radius_m;
-        c.L0 = d2 < r2 ? 2.0 * std::sqrt(r2 - d2) : 0.0;
-      } else if (spec.shape == FoodShape::kBox) {
-        c.L0 = spec.size_m.y();
-      } else {
-        const Vec3 p(c.u, box.min().y() - 1.0, c.w), d(0, 1, 0);
-        double lo = 0, hi = 0;
-        const bool h1 =
-            vertical_crossing(p, d, a.data(), e1.data(), e2.data(), a.size(), false, lo);
-        const bool h2 = vertical_crossing(p, d, a.data(), e1.data(), e2.data(), a.size(), true, hi);
-        c.L0 = h1 && h2 ? hi - lo : 0.0;
-      }
-      if (c.L0 <= 1e-9) continue;
-      c.L = c.L0;
-      volume0_ += c.a0 * c.L0;
-      cols_.push_back(c);
+  const TriangleMesh shape = base_shape(spec);
+  const Eigen::AlignedBox3d box = bounds(shape);
+  const Vec3 size = box.sizes();
+  // Cubes of about the longest edge / columns, at least one per axis.
+  const double cell = size.maxCoeff() / spec.columns;
+  const Eigen::Vector3i n(std::max(1, static_cast<int>(std::lround(size.x() / cell))),
+                          std::max(1, static_cast<int>(std::lround(size.y() / cell))),
+                          std::max(1, static_cast<int>(std::lround(size.z() / cell))));
+  const Vec3 step = size.cwiseQuotient(n.cast<double>());
+  auto grid_id = [&](int i, int j, int k) { return (i * (n.y() + 1) + j) * (n.z() + 1) + k; };
+  std::vector<int> compact(static_cast<std::size_t>((n.x() + 1) * (n.y() + 1) * (n.z() + 1)), -1);
+  auto node = [&](int i, int j, int k) {
+    int& c = compact[static_cast<std::size_t>(grid_id(i, j, k))];
+    if (c < 0) {
+      c = static_cast<int>(x0_S_.size());
+      x0_S_.push_back(box.min() + Vec3(i * step.x(), j * step.y(), k * step.z()));
     }
-  }
-  if (cols_.empty()) throw FoodPlacementError("shape", "the food has no volume");
-
-  // Tooth triangles near the site: upper in S, lower in M (the files' closed pose).
-  const double reach_x = 0.5 * box.sizes().x() + kSiteMargin_m;
-  const double reach_z = 0.5 * box.sizes().z() + kSiteMargin_m;
-  double reach_feed = 0.0;
-  for (const FeedKey& k : spec.feed_path) reach_feed = std::max(reach_feed, k.offset_S.norm());
-  auto near = [&](const Vec3& p) {
-    return std::abs(p.x() - site_S_.x()) < reach_x + reach_feed &&
-           std::abs(p.z() - site_S_.z()) < reach_z + reach_feed;
+    return c;
   };
-  auto collect = [&](const std::vector<TriangleMesh>& teeth, std::vector<Tri>& out,
-                     std::vector<Tooth>& boxes) {
-    for (const TriangleMesh& m : teeth) {
-      Tooth tooth;
-      tooth.begin = out.size();
-      for (const auto& t : m.triangles) {
-        const Vec3& p0 = m.vertices[static_cast<std::size_t>(t[0])];
-        const Vec3& p1 = m.vertices[static_cast<std::size_t>(t[1])];
-        const Vec3& p2 = m.vertices[static_cast<std::size_t>(t[2])];
-        if (!near(p0) && !near(p1) && !near(p2)) continue;
-        out.push_back(Tri{p0, p1 - p0, p2 - p0});
-        for (const Vec3* p : {&p0, &p1, &p2}) tooth.box.extend(*p);
+  // Kuhn's split of a cube into six tetrahedra along its 000-111 diagonal: the same
+  // diagonal in every cube, so neighbouring cubes share their faces' triangles.
+  const int perms[6][3] = {{1, 2, 4}, {1, 4, 2}, {2, 1, 4}, {2, 4, 1}, {4, 1, 2}, {4, 2, 1}};
+  for (int i = 0; i < n.x(); ++i) {
+    for (int j = 0; j < n.y(); ++j) {
+      for (int k = 0; k < n.z(); ++k) {
+        const Vec3 mid =
+            box.min() + Vec3((i + 0.5) * step.x(), (j + 0.5) * step.y(), (k + 0.5) * step.z());
+        if (!inside_shape(spec, shape, mid)) continue;
+        int corner[8];
+        for (int b = 0; b < 8; ++b)
+          corner[b] = node(i + (b & 1), j + ((b >> 1) & 1), k + ((b >> 2) & 1));
+        for (const auto& p : perms) {
+          std::array<int, 4> t{corner[0], corner[p[0]], corner[p[0] | p[1]], corner[7]};
+          if (tet_volume(x0_S_[t[0]], x0_S_[t[1]], x0_S_[t[2]], x0_S_[t[3]]) < 0.0)
+            std::swap(t[2], t[3]);
+          tets_.push_back(t);
+        }
       }
-      tooth.end = out.size();
-      if (tooth.end > tooth.begin) boxes.push_back(tooth);
-    }
-  };
-  collect(g.upper_teeth, upper_, upper_teeth_);
-  collect(g.lower_teeth, lower_M_, lower_teeth_M_);
-
-  // Vertical place at t = 0: mid-gap over the site's centre.
-  const Iso3 X_SM0 = jaw.initial_mandible_pose();
-  const Vec3 end_c =
-      site_S_ + spec.offset_m +
-      (spec.start == FoodStart::kFeed ? spec.feed_path.back().offset_S : Vec3::Zero());
-  // Outside the mouth: the chewing position must have teeth above and below its centre.
-  {
-    cast_upper(end_c);
-    cast_lower(end_c, X_SM0);
-    const Column* mid = &cols_[0];
-    for (const Column& c : cols_)
-      if (c.u * c.u + c.w * c.w < mid->u * mid->u + mid->w * mid->w) mid = &c;
-    if (!mid->hit_up || !mid->hit_lo) {
-      std::ostringstream os;
-      os << "the food's chewing position (" << mm(end_c.x()) << ", " << mm(end_c.z())
-         << " in x, z) is not between the upper and lower teeth: it is outside the mouth";
-      throw FoodPlacementError(spec.start == FoodStart::kFeed ? "feed.path" : "offset_m", os.str());
-    }
-    rest_y_S_ = 0.5 * (mid->y_up + mid->y_lo) + spec.offset_m.y();
-  }
-  // Inside a tooth: at the starting position, no column may be squeezed at t = 0.
-  const Vec3 c0 = centre_S(0.0);
-  cast_upper(c0);
-  cast_lower(c0, X_SM0);
-  for (const Column& c : cols_) {
-    if (!c.hit_up || !c.hit_lo) continue;
-    const double gap = c.y_up - c.y_lo;
-    if (gap < c.L0) {
-      std::ostringstream os;
-      os << "the food starts inside a tooth: it is " << mm(c.L0) << " thick where the teeth are "
-         << mm(gap) << " apart at t = 0 (open the mouth at t = 0, or make the food smaller)";
-      throw FoodPlacementError(spec.shape == FoodShape::kSphere ? "radius_m"
-                               : spec.shape == FoodShape::kBox  ? "size_m"
-                                                                : "mesh",
-                               os.str());
     }
   }
-  for (Column& c : cols_) c.g_prev = c.hit_up && c.hit_lo ? c.y_up - c.y_lo : kInf;
-
-  // Crushing stretch: (lambda^-2 - lambda) / 3 = strength / E, by bisection on (0, 1].
-  double lo = kMinStretch, hi = 1.0;
-  const double target = spec.strength_Pa / spec.young_modulus_Pa;
-  for (int it = 0; it < 100; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (neo_hookean(mid) > target ? lo : hi) = mid;
+  if (tets_.empty()) throw FoodPlacementError("shape", "the food has no volume");
+  // Centre the nodes on their centroid of volume.
+  Vec3 c = Vec3::Zero();
+  for (const auto& t : tets_) {
+    const double v = tet_volume(x0_S_[t[0]], x0_S_[t[1]], x0_S_[t[2]], x0_S_[t[3]]);
+    volume0_ += v;
+    c += v * 0.25 * (x0_S_[t[0]] + x0_S_[t[1]] + x0_S_[t[2]] + x0_S_[t[3]]);
   }
-  crush_lambda_ = hi;
+  c /= volume0_;
+  for (Vec3& x : x0_S_) x -= c;
+  // Boundary: the tetrahedra's faces that no other tetrahedron shares, outward.
+  std::map<std::array<int, 3>, std::pair<int, std::array<int, 4>>> faces;
+  for (const auto& t : tets_) {
+    for (int f = 0; f < 4; ++f) {
+      std::array<int, 3> tri{t[(f + 1) % 4], t[(f + 2) % 4], t[(f + 3) % 4]};
+      std::array<int, 3> key = tri;
+      std::sort(key.begin(), key.end());
+      auto& e = faces[key];
+      ++e.first;
+      e.second = {tri[0], tri[1], tri[2], t[f]};
+    }
+  }
+  node_area_m2_.assign(x0_S_.size(), 0.0);
+  surface_.name = "food";
+  for (const auto& [key, e] : faces) {
+    if (e.first != 1) continue;
+    std::array<int, 3> tri{e.second[0], e.second[1], e.second[2]};
+    const Vec3& p0 = x0_S_[tri[0]];
+    const Vec3 nrm = (x0_S_[tri[1]] - p0).cross(x0_S_[tri[2]] - p0);
+    if (nrm.dot(x0_S_[e.second[3]] - p0) > 0.0) std::swap(tri[1], tri[2]);
+    for (int v : tri) node_area_m2_[v] += 0.5 * nrm.norm() / 3.0;
+    tri_area_m2_.push_back(0.5 * nrm.norm());
+    surface_.triangles.push_back({tri[0], tri[1], tri[2]});
+  }
+  place(spec, jaw);
+  surface_.vertices.resize(x0_S_.size());
+  for (std::size_t i = 0; i < x0_S_.size(); ++i) surface_.vertices[i] = start_S_ + x0_S_[i];
 
   const double mass = spec.density_kg_m3 * volume0_;
   const double x0 = equivalent_diameter(volume0_);
   classes_ = SizeClasses(spec.comminution, mass, std::max(x0, 1.0001 * spec.swallow_size_m),
                          spec.swallow_size_m, spec.density_kg_m3);
+}
+
+// The chewing site over the first molars; the food outside the mouth (no teeth above
+// and below its chewing position) or inside a tooth at t = 0 (thicker than the gap on
+// a vertical line through its footprint) is refused, naming the key.
+void FoodBody::place(const FoodSpec& spec, const JawRigSpec& jaw) {
+  const JawGeometry& g = *jaw.geometry;
+  const FoodStart side = spec.start == FoodStart::kFeed ? spec.feed_side : spec.start;
+  site_S_ = molar_site(g, side);
+  const Iso3 X_SM0 = jaw.initial_mandible_pose();
+  const Vec3 end_c =
+      site_S_ + spec.offset_m +
+      (spec.start == FoodStart::kFeed ? spec.feed_path.back().offset_S : Vec3::Zero());
+  double y_up = 0.0, y_lo = 0.0;
+  const bool up = teeth_crossing(g.upper_teeth, Iso3::Identity(), end_c, false, y_up);
+  const bool lo = teeth_crossing(g.lower_teeth, X_SM0, end_c, true, y_lo);
+  if (!up || !lo) {
+    std::ostringstream os;
+    os << "the food's chewing position (" << mm(end_c.x()) << ", " << mm(end_c.z())
+       << " in x, z) is not between the upper and lower teeth: it is outside the mouth";
+    throw FoodPlacementError(spec.start == FoodStart::kFeed ? "feed.path" : "offset_m", os.str());
+  }
+  const double rest_y = 0.5 * (y_up + y_lo) + spec.offset_m.y();
+  const Vec3 c0 = centre_S(0.0);
+  start_S_ = Vec3(c0.x(), rest_y + (c0.y() - site_S_.y() - spec.offset_m.y()), c0.z());
+  // Inside a tooth: on a 7 x 7 grid of vertical lines over the footprint, the food's
+  // thickness must fit the teeth's gap at t = 0.
+  Eigen::AlignedBox3d box;
+  for (const Vec3& x : x0_S_) box.extend(x);
+  for (int i = 0; i < 7; ++i) {
+    for (int k = 0; k < 7; ++k) {
+      const Vec3 p_F(box.min().x() + (i + 0.5) / 7.0 * box.sizes().x(), 0.0,
+                     box.min().z() + (k + 0.5) / 7.0 * box.sizes().z());
+      double lo_F = kInf, hi_F = -kInf;  // the food's extent on that line
+      for (const Vec3& x : x0_S_) {
+        if (std::abs(x.x() - p_F.x()) <= 0.5 * box.sizes().x() / 7.0 + 1e-12 &&
+            std::abs(x.z() - p_F.z()) <= 0.5 * box.sizes().z() / 7.0 + 1e-12) {
+          lo_F = std::min(lo_F, x.y());
+          hi_F = std::max(hi_F, x.y());
+        }
+      }
+      if (!(hi_F > lo_F)) continue;
+      const Vec3 p = start_S_ + p_F;
+      double yu = 0.0, yl = 0.0;
+      if (!teeth_crossing(g.upper_teeth, Iso3::Identity(), p, false, yu)) continue;
+      if (!teeth_crossing(g.lower_teeth, X_SM0, p, true, yl)) continue;
+      if (yu - yl < hi_F - lo_F) {
+        std::ostringstream os;
+        os << "the food starts inside a tooth: it is " << mm(hi_F - lo_F)
+           << " thick where the teeth are " << mm(yu - yl)
+           << " apart at t = 0 (open the mouth at t = 0, or make the food smaller)";
+        throw FoodPlacementError(spec.shape == FoodShape::kSphere ? "radius_m"
+                                 : spec.shape == FoodShape::kBox  ? "size_m"
+                                                                  : "mesh",
+                                 os.str());
+      }
+    }
+  }
 }
 
 Vec3 FoodBody::centre_S(double t_s) const {
@@ -297,221 +353,471 @@ Vec3 FoodBody::centre_S(double t_s) const {
   return c + (1.0 - e) * p[k - 1].offset_S + e * p[k].offset_S;
 }
 
+// ---------------------------------------------------------------------------------
+// The soft body in the rig's world.
+
 namespace {
 
-/// Whether the line p + s d (d.y() != 0) passes through the box's X-Z extent while
-/// inside its Y extent: the cull before testing a tooth's triangles.
-bool line_meets_box(const Vec3& p, const Vec3& d, const Eigen::AlignedBox3d& b) {
-  const double s0 = (b.min().y() - p.y()) / d.y(), s1 = (b.max().y() - p.y()) / d.y();
-  for (int i : {0, 2}) {
-    const double a = p[i] + s0 * d[i], e = p[i] + s1 * d[i];
-    if (std::max(a, e) < b.min()[i] || std::min(a, e) > b.max()[i]) return false;
+/// Our forces on the food's nodes that Bullet has no force for: adhesion springs, the
+/// tongue-and-cheek spring, the feeding hand. Computed once per step at x_n (explicit)
+/// by the food and handed to Bullet as a Lagrangian force with no Jacobian.
+class FoodNodeForce final : public btDeformableLagrangianForce {
+ public:
+  std::vector<btVector3> f;  // per node of the one soft body, Bullet units
+
+  void addScaledForces(btScalar scale, TVStack& force) override {
+    addScaledExplicitForce(scale, force);
   }
-  return true;
+  void addScaledExplicitForce(btScalar scale, TVStack& force) override {
+    if (m_softBodies.size() != 1) return;
+    const btSoftBody& b = *m_softBodies[0];
+    for (int i = 0; i < b.m_nodes.size() && i < static_cast<int>(f.size()); ++i)
+      force[b.m_nodes[i].index] += scale * f[static_cast<std::size_t>(i)];
+  }
+  void addScaledDampingForce(btScalar, TVStack&) override {}
+  void addScaledDampingForceDifferential(btScalar, const TVStack&, TVStack&) override {}
+  void buildDampingForceDifferentialDiagonal(btScalar, TVStack&) override {}
+  void addScaledElasticForceDifferential(btScalar, const TVStack&, TVStack&) override {}
+  /// A type no other force in the rig's world has (Bullet merges forces of one type).
+  btDeformableLagrangianForceType getForceType() override { return BT_COROTATED_FORCE; }
+};
+
+btVector3 bt_vec(const Vec3& v) {
+  return btVector3(v.x(), v.y(), v.z());
 }
+Vec3 from_bt(const btVector3& v) {
+  return Vec3(v.x(), v.y(), v.z());
+}
+Eigen::Matrix3d from_bt(const btMatrix3x3& B) {
+  Eigen::Matrix3d R;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) R(i, j) = B[i][j];
+  return R;
+}
+btMatrix3x3 bt_mat(const Eigen::Matrix3d& R) {
+  return btMatrix3x3(R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1),
+                     R(2, 2));
+}
+
+/// Tongue and cheek: natural frequency of the horizontal spring on the centroid, rad/s.
+constexpr double kTongueOmega = 2.0 * M_PI * 3.0;
+/// The feeding hand's hold on every node, rad/s.
+constexpr double kHandOmega = 2.0 * M_PI * 50.0;
+/// Stretch of a stuck contact at which its adhesive spring reaches the cap, m.
+constexpr double kAdhesionReach_m = 1e-4;
+/// h omega_max the inertia is scaled to: half the explicit update's limit of 2 (the
+/// bound on omega_max is an estimate; at 1 a released cube's vibration grew).
+constexpr double kStableStep = 0.5;
+/// The nominal stress may fall short of the strength by this fraction when an element
+/// yields: the contact area counts whole triangles only, so it is a little short.
+constexpr double kNominalSlack = 0.05;
+/// A stroke ends once the bite force is below this and nothing touches the upper teeth.
+constexpr double kStrokeEndForce_N = 0.1;
 
 }  // namespace
 
-void FoodBody::cast_upper(const Vec3& c) {
-  if (c == cached_c_ && scale_ == cached_scale_) return;
-  const Vec3 d(0, 1, 0);
-  for (Column& col : cols_) {
-    const Vec3 p(c.x() + scale_ * col.u, 0.0, c.z() + scale_ * col.w);
-    double y = 0.0;
-    col.hit_up = false;
-    for (const Tooth& tooth : upper_teeth_) {
-      if (!line_meets_box(p, d, tooth.box)) continue;
-      for (std::size_t i = tooth.begin; i < tooth.end; ++i) {
-        const Tri& t = upper_[i];
-        const double s = cross_line(p, d, t.a, t.e1, t.e2);
-        if (std::isnan(s)) continue;
-        if (!col.hit_up || s < y) y = s;
-        col.hit_up = true;
-      }
-    }
-    col.y_up = y;
-  }
-  cached_c_ = c;
-  cached_scale_ = scale_;
+struct FoodBody::Impl {
+  RigBulletHandles rig;
+  double kL = 1000.0;
+  Vec3 gravity_W = Vec3::Zero();
+  std::unique_ptr<btSoftBody> body;
+  std::unique_ptr<btDeformableNeoHookeanForce> elastic;
+  std::vector<double> true_mass;  // node masses, kg, before the inertia's scaling
+  double mass_scale = 1.0;        // S, see attach()
+  FoodNodeForce extra;
+  std::vector<btMatrix3x3> Dm0_inv;  // starting rest shapes
+  std::vector<double> measure0;      // starting rest volumes, Bullet units
+  std::vector<double> mass0;         // starting node masses, kg
+  double scale = 1.0;                // gathered bolus: (m / m0)^(1/3)
+  struct Stick {
+    const btRigidBody* on = nullptr;  // null: not stuck
+    btVector3 p_B;                    // the stuck point, in the body's frame (Bullet units)
+    double cap = 0.0;                 // adhesion x contact area at sticking, Bullet force
+  };
+  std::vector<const btCollisionObject*> contact_on;  // per node this step, or null
+  std::vector<double> share;                         // contact area per node this step, m^2
+  std::vector<Stick> stick;
+  std::vector<char> touching;
+  bool present = true, stroke = false, stroke_broke = false, broken = false;
+  int chews = 0, breaking = 0;
+  double force_N = 0.0, area_m2 = 0.0, penetration_m = 0.0, adhesion_N = 0.0;
+  double peak_force_N = 0.0, max_penetration_m = 0.0;
+  bool upper_contact = false;
+  double t_s = 0.0;
+};
+
+FoodBody::~FoodBody() {
+  if (impl_ && impl_->body && impl_->present) impl_->rig.world->removeSoftBody(impl_->body.get());
 }
 
-void FoodBody::cast_lower(const Vec3& c, const Iso3& X_SM) {
-  const Iso3 X_MS = X_SM.inverse();
-  const Vec3 d_M = X_MS.linear() * Vec3(0, 1, 0);
-  for (Column& col : cols_) {
-    const Vec3 p_M = X_MS * Vec3(c.x() + scale_ * col.u, 0.0, c.z() + scale_ * col.w);
-    double y = 0.0;
-    col.hit_lo = false;
-    for (const Tooth& tooth : lower_teeth_M_) {
-      if (!line_meets_box(p_M, d_M, tooth.box)) continue;
-      for (std::size_t i = tooth.begin; i < tooth.end; ++i) {
-        const Tri& t = lower_M_[i];
-        const double s = cross_line(p_M, d_M, t.a, t.e1, t.e2);
-        if (std::isnan(s)) continue;
-        if (!col.hit_lo || s > y) y = s;
-        col.hit_lo = true;
+// Gershgorin's bound on the mesh's highest angular frequency: per tetrahedron the
+// P-wave modulus (lambda + 2 mu) V sum_a |grad N_a|^2 bounds its stiffness's largest
+// eigenvalue; omega_max^2 <= max over nodes of the stiffness of its tetrahedra over
+// its lumped mass (times 2 for the off-diagonal terms).
+double FoodBody::highest_frequency_rad_s() const {
+  const double E = spec_.young_modulus_Pa, nu = spec_.poisson_ratio;
+  const double p_modulus = E * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu));
+  std::vector<double> k(x0_S_.size(), 0.0), mass(x0_S_.size(), 0.0);
+  for (const auto& t : tets_) {
+    Eigen::Matrix3d Dm;
+    for (int a = 0; a < 3; ++a) Dm.col(a) = x0_S_[t[a + 1]] - x0_S_[t[0]];
+    const double V = Dm.determinant() / 6.0;
+    const Eigen::Matrix3d G = Dm.inverse();  // rows: gradients of N_1..N_3
+    const double grad2 = G.squaredNorm() + (G.transpose() * Vec3::Ones()).squaredNorm();
+    for (int a : t) {
+      k[static_cast<std::size_t>(a)] += p_modulus * V * grad2;
+      mass[static_cast<std::size_t>(a)] += 0.25 * spec_.density_kg_m3 * V;
+    }
+  }
+  double w2 = 0.0;
+  for (std::size_t a = 0; a < k.size(); ++a) w2 = std::max(w2, 2.0 * k[a] / mass[a]);
+  return std::sqrt(w2);
+}
+
+void FoodBody::attach(JawRig& rig) {
+  if (impl_) throw std::logic_error("FoodBody: attached twice");
+  impl_ = std::make_unique<Impl>();
+  Impl& m = *impl_;
+  m.rig = rig.bullet_handles();
+  m.kL = m.rig.length_per_m;
+  const double kL = m.kL;
+  btDeformableMultiBodyDynamicsWorld& world = *m.rig.world;
+  const int n = node_count();
+  std::vector<btVector3> x(static_cast<std::size_t>(n));
+  std::vector<btScalar> mass(static_cast<std::size_t>(n), 0.0);
+  for (int i = 0; i < n; ++i) x[i] = bt_vec((start_S_ + x0_S_[i]) * kL);
+  for (const auto& t : tets_) {
+    const double v = tet_volume(x0_S_[t[0]], x0_S_[t[1]], x0_S_[t[2]], x0_S_[t[3]]);
+    for (int a : t) mass[a] += 0.25 * spec_.density_kg_m3 * v;
+  }
+  // Mass scaling. The explicit elastic update is stable for h omega_max < 2; food's
+  // sound speed (E / rho)^(1/2) ~ 50-70 m/s crosses a 2 mm tetrahedron in ~30 us, far
+  // below the rig's step. The inertia (never the weight: gravity below uses the true
+  // mass) is scaled by S so that h omega_max = kStableStep: chewing is quasi-static, the food's
+  // inertia is negligible against its elastic and contact forces either way.
+  m.true_mass.assign(mass.begin(), mass.end());
+  m.mass_scale = std::max(1.0, std::pow(rig.step_s() * highest_frequency_rad_s() / kStableStep, 2));
+  for (btScalar& mi : mass) mi *= m.mass_scale;
+  m.mass0.assign(mass.begin(), mass.end());
+  m.body = std::make_unique<btSoftBody>(&world.getWorldInfo(), n, x.data(), mass.data());
+  btSoftBody& b = *m.body;
+  for (const auto& t : tets_) b.appendTetra(t[0], t[1], t[2], t[3]);
+  // The tetrahedra's edges as links: no force rides on them (no mass-spring force is
+  // registered), but Bullet builds its node tree for collision from the link graph.
+  std::set<std::pair<int, int>> edges;
+  for (const auto& t : tets_)
+    for (int a = 0; a < 4; ++a)
+      for (int c = a + 1; c < 4; ++c) edges.insert({std::min(t[a], t[c]), std::max(t[a], t[c])});
+  for (const auto& [i, j] : edges) b.appendLink(i, j);
+  b.initializeDmInverse();
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // Bullet's scratch has no constructor
+  b.m_tetraScratches.resize(b.m_tetras.size());
+  b.m_tetraScratchesTn.resize(b.m_tetras.size());
+#pragma GCC diagnostic pop
+  for (int j = 0; j < b.m_tetras.size(); ++j) {
+    m.Dm0_inv.push_back(b.m_tetras[j].m_Dm_inverse);
+    m.measure0.push_back(b.m_tetras[j].m_element_measure);
+  }
+  // Rigid-deformable contact of the nodes against the distance field of each tooth
+  // hull, at the hull + margin: the tooth's surface, as the rig's own contacts.
+  b.m_cfg.collisions = btSoftBody::fCollision::SDF_RD | btSoftBody::fCollision::SDF_RDN;
+  // The field is the distance to the hull with its margin (the tooth's surface):
+  // the nodes' own margin is (nearly) none, or they would stop that far short of it.
+  b.getCollisionShape()->setMargin(1e-3 * m.rig.tooth_margin);
+  // Bullet multiplies kDF by the rigid body's friction: the product is the scene's.
+  b.m_cfg.kDF = spec_.friction / std::max(1e-9, static_cast<double>(m.rig.mandible->getFriction()));
+  b.m_sleepingThreshold = 0;
+  b.setActivationState(DISABLE_DEACTIVATION);
+  world.addSoftBody(&b);
+
+  // Elasticity: the stable Neo-Hookean linearises to Lame (3/4 mu_b, lambda_b - 5/8 mu_b)
+  // (see food_body.hpp), so it gets mu_b = 4/3 mu, lambda_b = lambda + 5/6 mu. Stresses
+  // in Bullet's unit: 1 Pa = 1 kg/(m s^2) = 1/kL kg/(mm s^2).
+  const double E = spec_.young_modulus_Pa / kL, nu = spec_.poisson_ratio;
+  const double mu = E / (2.0 * (1.0 + nu)), lambda = E * nu / ((1.0 + nu) * (1.0 - 2.0 * nu));
+  m.elastic = std::make_unique<btDeformableNeoHookeanForce>(4.0 / 3.0 * mu, lambda + 5.0 / 6.0 * mu,
+                                                            spec_.damping_s);
+  world.addForce(&b, m.elastic.get());
+  m.gravity_W = rig.spec().gravity_W;  // on the true masses, in before_bullet_step
+  m.extra.f.assign(static_cast<std::size_t>(n), btVector3(0, 0, 0));
+  world.addForce(&b, &m.extra);
+  // Penetration is corrected at up to 200 mm/s (Bullet's default, 0.1 units/s, was
+  // meant for metres).
+  world.getSolverInfo().m_deformable_maxErrorReduction = 200.0;
+  // Bullet's explicit mode (elastic forces explicit, damping implicit); its implicit
+  // mode blew up at the first contact (tried on the plate press).
+  m.stick.assign(static_cast<std::size_t>(n), Impl::Stick{});
+  m.touching.assign(static_cast<std::size_t>(n), 0);
+  m.contact_on.assign(static_cast<std::size_t>(n), nullptr);
+  m.share.assign(static_cast<std::size_t>(n), 0.0);
+  rig.set_member(this);
+}
+
+void FoodBody::before_bullet_step(double t_s, double h_s) {
+  Impl& m = *impl_;
+  m.t_s = t_s;
+  if (!m.present) return;
+  btSoftBody& b = *m.body;
+  const double kL = m.kL;
+  const int n = b.m_nodes.size();
+  // Centroid and mean velocity of the nodes (mass-weighted), Bullet units.
+  double M = 0.0;
+  btVector3 c(0, 0, 0), v(0, 0, 0);
+  for (int i = 0; i < n; ++i) {
+    const double mi = 1.0 / b.m_nodes[i].m_im;
+    M += mi;
+    c += mi * b.m_nodes[i].m_x;
+    v += mi * b.m_nodes[i].m_v;
+  }
+  c /= M;
+  v /= M;
+  const bool carried = spec_.start == FoodStart::kFeed && t_s < spec_.feed_path.back().t_s;
+  const Vec3 rest_shift = start_S_ - centre_S(0.0);  // the path is of the centre's place
+  for (int i = 0; i < n; ++i) {
+    btSoftBody::Node& node = b.m_nodes[i];
+    const double mi = 1.0 / node.m_im;
+    btVector3 f(0, 0, 0);
+    if (carried) {
+      // The hand holds every node on its place of the rigid shape on the path.
+      const Vec3 p =
+          (centre_S(t_s) + rest_shift + m.scale * x0_S_[static_cast<std::size_t>(i)]) * kL;
+      const Vec3 vp = (centre_S(t_s + h_s) - centre_S(t_s)) / h_s * kL;
+      f = mi * (kHandOmega * kHandOmega * (bt_vec(p) - node.m_x) +
+                2.0 * kHandOmega * (bt_vec(vp) - node.m_v));
+    } else {
+      // Tongue and cheek: the centroid held over the site horizontally (X, Z).
+      const btVector3 site = bt_vec(site_S_ * kL);
+      btVector3 d = kTongueOmega * kTongueOmega * (site - c) - 2.0 * kTongueOmega * v;
+      d.setY(0.0);
+      f = mi * d;
+    }
+    // The weight, on the true mass (the inertia may be scaled, see attach()).
+    f += (m.true_mass[static_cast<std::size_t>(i)] * m.scale * m.scale * m.scale * kL) *
+         bt_vec(m.gravity_W);
+    m.extra.f[static_cast<std::size_t>(i)] = f;
+  }
+  // Adhesion: a stuck node is pulled back to its point on the tooth by a spring that
+  // gives way at adhesion x its area; the reaction acts on that tooth's body.
+  m.adhesion_N = 0.0;
+  if (spec_.adhesion_Pa > 0.0) {
+    for (int i = 0; i < n; ++i) {
+      Impl::Stick& s = m.stick[static_cast<std::size_t>(i)];
+      if (!s.on) continue;
+      const double cap = s.cap;
+      const double k = cap / (kAdhesionReach_m * kL);
+      const btVector3 anchor = s.on->getWorldTransform() * s.p_B;
+      const btVector3 d = anchor - b.m_nodes[i].m_x;
+      if (k * d.length() > cap || cap <= 0.0) {
+        s.on = nullptr;  // pulled off
+        continue;
+      }
+      const btVector3 f = k * d;
+      m.extra.f[static_cast<std::size_t>(i)] += f;
+      if (s.on == m.rig.mandible) {
+        m.rig.mandible->applyForce(-f, anchor - m.rig.mandible->getCenterOfMassPosition());
+        // Tension between the lower teeth and the food counts against the bite force.
+        if (d.dot(btVector3(0, 1, 0)) < 0.0) m.adhesion_N += f.length() / kL;
       }
     }
-    col.y_lo = y;  // d is unit and p's height is 0: the parameter is the height in S
   }
 }
 
-MandibleWrench FoodBody::before_step(double t_s, double h_s, const Iso3& X_SM) {
-  MandibleWrench w;
-  t_last_s_ = t_s;
-  force_N_ = area_m2_ = penetration_m_ = 0.0;
-  if (!present_) return w;
-  const Vec3 c = centre_S(t_s);
-  cast_upper(c);
-  cast_lower(c, X_SM);
-  const double E = spec_.young_modulus_Pa;
-  const double s2 = scale_ * scale_;
-  bool crushed = false, any_contact = false;
-  for (Column& col : cols_) {
-    const double g = col.hit_up && col.hit_lo ? col.y_up - col.y_lo : kInf;
-    const double g_prev = col.g_prev;
-    col.g_prev = g;
-    if (!std::isfinite(g)) {
-      col.touching = col.stuck = false;
-      continue;
+void FoodBody::after_bullet_step(double t_s, double h_s) {
+  Impl& m = *impl_;
+  m.t_s = t_s;
+  if (!m.present) return;
+  btSoftBody& b = *m.body;
+  const double kL = m.kL;
+  const int n = b.m_nodes.size();
+  // Contacts of this step: Bullet's node-rigid constraints of the one soft body. The
+  // normal impulse on a node is its mass times the normal velocity change the contact
+  // gave it; over the step it is the contact's normal force.
+  std::fill(m.touching.begin(), m.touching.end(), 0);
+  m.force_N = 0.0;
+  m.area_m2 = 0.0;
+  m.penetration_m = 0.0;
+  m.upper_contact = false;
+  const auto& all = m.rig.solver->m_objective->m_projection.m_nodeRigidConstraints;
+  const btSoftBody::Node* first = &b.m_nodes[0];
+  for (int s = 0; s < all.size(); ++s) {
+    for (int j = 0; j < all[s].size(); ++j) {
+      const btDeformableNodeRigidContactConstraint& c = all[s][j];
+      const btSoftBody::Node* node = c.m_node;
+      const std::ptrdiff_t i = node - first;
+      if (i < 0 || i >= n) continue;
+      const btSoftBody::sCti& cti = c.m_contact->m_cti;
+      const double dv_n = c.m_total_normal_dv.dot(cti.m_normal);
+      m.penetration_m = std::max(m.penetration_m, -cti.m_offset / kL);
+      m.touching[static_cast<std::size_t>(i)] = 1;
+      m.contact_on[static_cast<std::size_t>(i)] = cti.m_colObj;
+      if (cti.m_colObj == m.rig.skull) m.upper_contact = true;
+      if (cti.m_colObj == m.rig.mandible && dv_n > 0.0) {
+        m.force_N += dv_n / node->m_im / h_s / kL;
+      }
     }
-    penetration_m_ = std::max(penetration_m_, -g);
-    if (col.L <= 1e-9 * col.L0 || g <= 0.0) {
-      // Crushed flat (or the teeth meet through it): nothing left to carry a load here.
-      col.L = std::min(col.L, std::max(g, 0.0));
-      col.touching = col.stuck = false;
-      continue;
-    }
-    const double lambda = g / col.L;
-    if (lambda >= 1.0 && !col.stuck) {
-      col.touching = false;
-      continue;
-    }
-    double sigma = E * neo_hookean(lambda);
-    if (sigma > spec_.strength_Pa) {
-      // Crushing: the stress stays at the strength, the column shortens with the gap.
-      sigma = spec_.strength_Pa;
-      col.L = std::max(g, 0.0) / crush_lambda_;
+  }
+  // Contact area: the surface triangles whose three nodes all touch a tooth (exact for
+  // a flat face), a third of each to its nodes; the reported area is the lower
+  // teeth's (the bite's, as the bite force).
+  std::fill(m.share.begin(), m.share.end(), 0.0);
+  for (std::size_t k = 0; k < surface_.triangles.size(); ++k) {
+    const auto& t = surface_.triangles[k];
+    if (!m.touching[t[0]] || !m.touching[t[1]] || !m.touching[t[2]]) continue;
+    const double a = tri_area_m2_[k] * m.scale * m.scale;
+    bool lower = true;
+    for (int v : t) lower = lower && m.contact_on[static_cast<std::size_t>(v)] == m.rig.mandible;
+    if (lower) m.area_m2 += a;
+    for (int v : t) m.share[static_cast<std::size_t>(v)] += a / 3.0;
+  }
+  // A touching node sticks where it touches, up to adhesion x its contact area.
+  for (int i = 0; spec_.adhesion_Pa > 0.0 && i < n; ++i) {
+    Impl::Stick& st = m.stick[static_cast<std::size_t>(i)];
+    const btCollisionObject* obj = m.contact_on[static_cast<std::size_t>(i)];
+    const btRigidBody* on = obj ? btRigidBody::upcast(obj) : nullptr;
+    m.contact_on[static_cast<std::size_t>(i)] = nullptr;
+    if (st.on || !on || m.share[static_cast<std::size_t>(i)] <= 0.0) continue;
+    st = {on, on->getWorldTransform().inverse() * b.m_nodes[i].m_x,
+          spec_.adhesion_Pa * m.share[static_cast<std::size_t>(i)] * kL};
+  }
+  std::fill(m.contact_on.begin(), m.contact_on.end(), nullptr);
+  m.force_N -= m.adhesion_N;
+
+  // Viscous flow and crushing: each tetrahedron's rest shape creeps toward its current
+  // stretch U (F = R U): Dm <- ((1 - a) I + a U) Dm.
+  const double E = spec_.young_modulus_Pa, nu = spec_.poisson_ratio;
+  const double mu = E / (2.0 * (1.0 + nu)), lambda = E * nu / ((1.0 + nu) * (1.0 - 2.0 * nu));
+  const double a_visc =
+      spec_.viscosity_Pa_s > 0.0 ? 1.0 - std::exp(-h_s * E / spec_.viscosity_Pa_s) : 0.0;
+  // The food breaks where it is loaded past its strength once the nominal stress it
+  // carries (bite force over the lower teeth's contact area) passes it: the element
+  // stresses of a coarse mesh alone peak spuriously at the corners of a contact.
+  const bool overloaded =
+      m.area_m2 > 0.0 && m.force_N > spec_.strength_Pa * m.area_m2 * (1.0 - kNominalSlack);
+  bool crushed = false;
+  for (int j = 0; j < b.m_tetras.size(); ++j) {
+    btSoftBody::Tetra& t = b.m_tetras[j];
+    const btVector3 x0 = t.m_n[0]->m_x;
+    const btMatrix3x3 Ds(
+        t.m_n[1]->m_x.x() - x0.x(), t.m_n[2]->m_x.x() - x0.x(), t.m_n[3]->m_x.x() - x0.x(),
+        t.m_n[1]->m_x.y() - x0.y(), t.m_n[2]->m_x.y() - x0.y(), t.m_n[3]->m_x.y() - x0.y(),
+        t.m_n[1]->m_x.z() - x0.z(), t.m_n[2]->m_x.z() - x0.z(), t.m_n[3]->m_x.z() - x0.z());
+    const Eigen::Matrix3d F = from_bt(Ds * t.m_Dm_inverse);
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(F.transpose() * F);
+    const Vec3 stretch = es.eigenvalues().cwiseMax(1e-12).cwiseSqrt();
+    // Small-strain principal stresses from the principal stretches: the crushing test.
+    const Vec3 eps = stretch - Vec3::Ones();
+    const double sigma_min = (2.0 * mu * eps).minCoeff() + lambda * eps.sum();
+    double a = a_visc;
+    if (overloaded && -sigma_min > spec_.strength_Pa) {
+      a = std::max(a, 1.0 - spec_.strength_Pa / -sigma_min);
       crushed = true;
     }
-    if (sigma < 0.0 && -sigma > spec_.adhesion_Pa) {
-      col.stuck = col.touching = false;  // pulled off
-      continue;
-    }
-    col.touching = true;
-    if (sigma > 0.0 && spec_.adhesion_Pa > 0.0) col.stuck = true;
-    const double rate = std::isfinite(g_prev) ? (g - g_prev) / h_s : 0.0;
-    sigma -= E * spec_.damping_s * rate / col.L;
-    if (!col.stuck) sigma = std::max(sigma, 0.0);
-    // Volume kept in viscous flow: a column flowed from L0 s to L spreads over L0 s / L
-    // (crushed columns do not: their pieces are pushed aside).
-    const double a = col.a0 * s2 * std::max(1.0, col.flow);
-    const double f = sigma * a;
-    const Vec3 p_S(c.x() + scale_ * col.u, col.y_lo, c.z() + scale_ * col.w);
-    const Vec3 F(0.0, -f, 0.0);  // on the lower teeth
-    w.force_W += F;
-    w.moment_W += p_S.cross(F);
-    force_N_ += f;
-    area_m2_ += a * std::pow(std::min(1.0, std::max(lambda, kMinStretch)), -spec_.poisson_ratio);
-    any_contact = true;
-    if (spec_.viscosity_Pa_s > 0.0) {
-      const double L_new = g + (col.L - g) * std::exp(-h_s * E / spec_.viscosity_Pa_s);
-      col.flow *= col.L / L_new;
-      col.L = L_new;
-    }
+    if (a <= 0.0) continue;
+    const Eigen::Matrix3d& V = es.eigenvectors();
+    const Vec3 g = Vec3::Constant(1.0 - a) + a * stretch;  // eigenvalues of the new M
+    const Eigen::Matrix3d M_inv = V * g.cwiseInverse().asDiagonal() * V.transpose();
+    t.m_Dm_inverse = t.m_Dm_inverse * bt_mat(M_inv);
+    t.m_element_measure *= g.prod();
   }
-  if (!stroke_ && force_N_ > kStrokeForce_N) {
-    stroke_ = true;
-    stroke_broke_ = false;
-    ++chews_;
+
+  // Strokes: loading past 1 N starts one; the first crush of a stroke is a breaking
+  // stroke; the stroke ends when the jaw lets go (no force, no upper contact).
+  if (!m.stroke && m.force_N > kStrokeForce_N) {
+    m.stroke = true;
+    m.stroke_broke = false;
+    ++m.chews;
   }
-  if (crushed && !stroke_broke_) {
-    stroke_broke_ = true;
-    if (!stroke_) {  // crushed below the stroke threshold: still a stroke
-      stroke_ = true;
-      ++chews_;
+  if (crushed && !m.stroke_broke) {
+    if (!m.stroke) {
+      m.stroke = true;
+      ++m.chews;
     }
-    ++breaking_;
-    broken_ = true;
+    m.stroke_broke = true;
+    ++m.breaking;
+    m.broken = true;
     classes_.stroke();
   }
-  if (stroke_ && !any_contact && clear_of_gathered_food()) end_stroke();
-  peak_force_N_ = std::max(peak_force_N_, force_N_);
-  max_penetration_m_ = std::max(max_penetration_m_, penetration_m_);
-  return w;
-}
-
-// A stroke ends when the jaw has opened past the food as the tongue would gather it
-// (the starting shape scaled to the mass left): momentary loss of contact while the
-// jaw still presses is not the end of a chew.
-bool FoodBody::clear_of_gathered_food() const {
-  const double s =
-      broken_ ? std::cbrt(std::max(0.0, classes_.mouth_mass_kg() / classes_.initial_mass_kg()))
-              : 1.0;
-  for (const Column& col : cols_) {
-    if (!col.hit_up || !col.hit_lo) continue;
-    if (col.y_up - col.y_lo < (broken_ ? col.L0 * s : col.L)) return false;
+  if (m.stroke && m.force_N < kStrokeEndForce_N && !m.upper_contact) {
+    m.stroke = false;
+    if (m.broken) {
+      m.broken = false;
+      if (spec_.swallow_mass_kg > 0.0 && classes_.mouth_mass_kg() < spec_.swallow_mass_kg) {
+        classes_.swallow_all();
+        m.present = false;
+        m.rig.world->removeSoftBody(&b);
+      } else {
+        // The tongue gathers the pieces into the starting shape, scaled to what is left.
+        m.scale = std::cbrt(std::max(0.0, classes_.mouth_mass_kg() / classes_.initial_mass_kg()));
+        for (int j = 0; j < b.m_tetras.size(); ++j) {
+          b.m_tetras[j].m_Dm_inverse = m.Dm0_inv[static_cast<std::size_t>(j)] * (1.0 / m.scale);
+          b.m_tetras[j].m_element_measure =
+              m.measure0[static_cast<std::size_t>(j)] * m.scale * m.scale * m.scale;
+        }
+        for (int i = 0; i < n; ++i)
+          b.setMass(i, m.mass0[static_cast<std::size_t>(i)] * m.scale * m.scale * m.scale);
+        b.m_bUpdateRtCst = true;  // Bullet re-reads the masses
+      }
+    }
   }
-  return true;
-}
-
-void FoodBody::end_stroke() {
-  stroke_ = false;
-  if (!broken_) return;
-  if (spec_.swallow_mass_kg > 0.0 && classes_.mouth_mass_kg() < spec_.swallow_mass_kg) {
-    classes_.swallow_all();
-    present_ = false;
-    return;
-  }
-  // The tongue gathers the pieces into the starting shape, scaled to what is left.
-  const double m0 = classes_.initial_mass_kg();
-  scale_ = std::cbrt(std::max(0.0, classes_.mouth_mass_kg() / m0));
-  for (Column& col : cols_) {
-    col.L = col.L0 * scale_;
-    col.flow = 1.0;
-    col.stuck = col.touching = false;
-  }
-  if (!(scale_ > 0.0)) present_ = false;
+  m.peak_force_N = std::max(m.peak_force_N, m.force_N);
+  m.max_penetration_m = std::max(m.max_penetration_m, m.penetration_m);
 }
 
 FoodFrame FoodBody::frame(double t_s) const {
   FoodFrame f;
   f.t_s = t_s;
-  f.present = present_;
   f.mass_kg = classes_.mouth_mass_kg();
   f.volume_m3 = f.mass_kg / spec_.density_kg_m3;
-  const double n = classes_.pieces();
-  f.pieces = f.mass_kg > 0.0 ? std::max(1, static_cast<int>(std::lround(n))) : 0;
-  f.bite_force_N = force_N_;
-  f.contact_area_m2 = area_m2_;
-  f.max_penetration_m = penetration_m_;
-  // Drawn: the thickest column sets the squeeze; resting on the lower teeth when the
-  // gap is wider than the food, mid-gap when squeezed, where carried without teeth.
-  const Column* mid = &cols_[0];
-  for (const Column& c : cols_)
-    if (c.L0 > mid->L0) mid = &c;
-  const Vec3 c = centre_S(t_last_s_);
-  const double thick = mid->L;
-  const bool both = mid->hit_up && mid->hit_lo;
-  const double g = both ? mid->y_up - mid->y_lo : kInf;
-  const double shown = std::min(thick, g);
-  const double sy = std::max(shown, 0.0) / mid->L0;
-  const double lambda = std::max(kMinStretch, std::min(1.0, shown / std::max(thick, 1e-12)));
-  const double sxz =
-      scale_ * std::sqrt(std::max(1.0, mid->flow)) * std::pow(lambda, -spec_.poisson_ratio);
-  double y = rest_y_S_ + (c.y() - site_S_.y() - spec_.offset_m.y());
-  if (mid->hit_lo && (mid->touching || mid->hit_up)) y = mid->y_lo + 0.5 * shown;
-  if (mid->stuck && both) y = 0.5 * (mid->y_up + mid->y_lo);
+  const double pieces = classes_.pieces();
+  f.pieces = f.mass_kg > 0.0 ? std::max(1, static_cast<int>(std::lround(pieces))) : 0;
+  f.present = !impl_ || impl_->present;
+  if (!impl_) {
+    f.X_WF = Eigen::Affine3d::Identity();
+    f.surface_W = surface_.vertices;
+    return f;
+  }
+  const Impl& m = *impl_;
+  f.bite_force_N = m.force_N;
+  f.contact_area_m2 = m.area_m2;
+  f.max_penetration_m = m.penetration_m;
+  if (!m.present) return f;
+  const btSoftBody& b = *m.body;
+  f.surface_W.resize(static_cast<std::size_t>(b.m_nodes.size()));
+  Eigen::AlignedBox3d now, rest;
+  for (int i = 0; i < b.m_nodes.size(); ++i) {
+    f.surface_W[static_cast<std::size_t>(i)] = from_bt(b.m_nodes[i].m_x) / m.kL;
+    now.extend(f.surface_W[static_cast<std::size_t>(i)]);
+    rest.extend(surface_.vertices[static_cast<std::size_t>(i)]);
+  }
   f.X_WF = Eigen::Affine3d::Identity();
-  f.X_WF.translate(Vec3(c.x(), y, c.z()));
-  f.X_WF.scale(Vec3(sxz, sy, sxz));
+  f.X_WF.translate(now.center());
+  f.X_WF.scale(now.sizes().cwiseQuotient(rest.sizes()));
+  f.X_WF.translate(-rest.center());
   return f;
 }
 
+double FoodBody::mass_scale() const {
+  return impl_ ? impl_->mass_scale : 1.0;
+}
+
+// The distance between the mean of the nodes that were the top face at rest and the
+// mean of the bottom face's: the height, whatever the bolus's orientation now.
 double FoodBody::thickness_m() const {
-  double t = 0.0;
-  for (const Column& c : cols_) t = std::max(t, c.L);
-  return t;
+  if (!impl_ || !impl_->present) return 0.0;
+  double lo = kInf, hi = -kInf;
+  for (const Vec3& x : x0_S_) {
+    lo = std::min(lo, x.y());
+    hi = std::max(hi, x.y());
+  }
+  btVector3 top(0, 0, 0), bottom(0, 0, 0);
+  int nt = 0, nb = 0;
+  for (std::size_t i = 0; i < x0_S_.size(); ++i) {
+    const btVector3& x = impl_->body->m_nodes[static_cast<int>(i)].m_x;
+    if (x0_S_[i].y() > hi - 1e-9) top += x, ++nt;
+    if (x0_S_[i].y() < lo + 1e-9) bottom += x, ++nb;
+  }
+  return (top / nt - bottom / nb).length() / impl_->kL;
 }
 
 FoodStats FoodBody::stats() const {
@@ -519,12 +825,15 @@ FoodStats FoodBody::stats() const {
   s.initial_mass_kg = classes_.initial_mass_kg();
   s.final_mass_kg = classes_.mouth_mass_kg();
   s.swallowed_mass_kg = classes_.swallowed_mass_kg();
-  s.chews = chews_;
-  s.breaking_strokes = breaking_;
-  s.peak_bite_force_N = peak_force_N_;
-  s.max_penetration_m = max_penetration_m_;
+  if (impl_) {
+    s.chews = impl_->chews;
+    s.breaking_strokes = impl_->breaking;
+    s.peak_bite_force_N = impl_->peak_force_N;
+    s.max_penetration_m = impl_->max_penetration_m;
+  }
   s.median_particle_size_m = classes_.median_size_m();
-  s.pieces = frame(t_last_s_).pieces;
+  s.inertia_scale = mass_scale();
+  s.pieces = frame(impl_ ? impl_->t_s : 0.0).pieces;
   return s;
 }
 

@@ -9,6 +9,10 @@
 #include <BulletCollision/NarrowPhaseCollision/btGjkPairDetector.h>
 #include <BulletCollision/NarrowPhaseCollision/btPointCollector.h>
 #include <BulletCollision/NarrowPhaseCollision/btVoronoiSimplexSolver.h>
+#include <BulletSoftBody/btDeformableBodySolver.h>
+#include <BulletSoftBody/btDeformableMultiBodyConstraintSolver.h>
+#include <BulletSoftBody/btDeformableMultiBodyDynamicsWorld.h>
+#include <BulletSoftBody/btSoftBodyRigidBodyCollisionConfiguration.h>
 #include <LinearMath/btConvexHullComputer.h>
 #include <btBulletDynamicsCommon.h>
 
@@ -182,12 +186,18 @@ struct JawRig::Impl {
   double h = 1e-3;
   long long n = 0;  // steps taken; Bullet's time is n h
 
-  // Bullet's world; declared before the bodies so it is destroyed after them.
-  btDefaultCollisionConfiguration collision_config;
-  btCollisionDispatcher dispatcher{&collision_config};
+  // Bullet's world; declared before the bodies so it is destroyed after them. The
+  // plain rigid world, or (JawBulletSpec::deformable_world) the deformable one that
+  // soft bodies can join: same bodies, joint and solver iterations in both.
+  std::unique_ptr<btDefaultCollisionConfiguration> collision_config;
+  std::unique_ptr<btCollisionDispatcher> dispatcher;
   btDbvtBroadphase broadphase;
-  btSequentialImpulseConstraintSolver solver;
-  btDiscreteDynamicsWorld world{&dispatcher, &broadphase, &solver, &collision_config};
+  std::unique_ptr<btDeformableBodySolver> deformable_solver;
+  std::unique_ptr<btSequentialImpulseConstraintSolver> solver;
+  std::unique_ptr<btDiscreteDynamicsWorld> world_owner;
+  btDiscreteDynamicsWorld& world;
+  btDeformableMultiBodyDynamicsWorld* deformable_world = nullptr;
+  RigWorldMember* member = nullptr;
   Arch upper, lower;
   std::unique_ptr<btRigidBody> skull, mandible;
   std::unique_ptr<btGeneric6DofSpring2Constraint> joint;
@@ -210,7 +220,49 @@ struct JawRig::Impl {
   double time_tolerance() const { return 1e-6 * h; }
 };
 
-JawRig::Impl::Impl(const JawRigSpec& s, double frame_period_s) : spec(s), trajectory(s.motion) {
+namespace {
+
+/// The world the spec asks for, built into the Impl's owners.
+btDiscreteDynamicsWorld& make_world(const JawBulletSpec& b,
+                                    std::unique_ptr<btDefaultCollisionConfiguration>& config,
+                                    std::unique_ptr<btCollisionDispatcher>& dispatcher,
+                                    btDbvtBroadphase& broadphase,
+                                    std::unique_ptr<btDeformableBodySolver>& deformable,
+                                    std::unique_ptr<btSequentialImpulseConstraintSolver>& solver,
+                                    std::unique_ptr<btDiscreteDynamicsWorld>& world) {
+  if (!b.deformable_world) {
+    config = std::make_unique<btDefaultCollisionConfiguration>();
+    dispatcher = std::make_unique<btCollisionDispatcher>(config.get());
+    solver = std::make_unique<btSequentialImpulseConstraintSolver>();
+    world = std::make_unique<btDiscreteDynamicsWorld>(dispatcher.get(), &broadphase, solver.get(),
+                                                      config.get());
+    return *world;
+  }
+  config = std::make_unique<btSoftBodyRigidBodyCollisionConfiguration>();
+  dispatcher = std::make_unique<btCollisionDispatcher>(config.get());
+  deformable = std::make_unique<btDeformableBodySolver>();
+  auto constraint = std::make_unique<btDeformableMultiBodyConstraintSolver>();
+  constraint->setDeformableSolver(deformable.get());
+  auto dw = std::make_unique<btDeformableMultiBodyDynamicsWorld>(
+      dispatcher.get(), &broadphase, constraint.get(), config.get(), deformable.get());
+  // The sparse distance field's cells, in Bullet's unit (mm): 0.2 mm resolves a tooth's
+  // cusps; Bullet's default (0.005, meant for metres) would make millions of cells.
+  dw->getWorldInfo().m_sparsesdf.setDefaultVoxelsz(0.2);
+  dw->getWorldInfo().m_sparsesdf.Reset();
+  solver = std::move(constraint);
+  world = std::move(dw);
+  return *world;
+}
+
+}  // namespace
+
+JawRig::Impl::Impl(const JawRigSpec& s, double frame_period_s)
+    : spec(s),
+      trajectory(s.motion),
+      world(make_world(s.bullet, collision_config, dispatcher, broadphase, deformable_solver,
+                       solver, world_owner)) {
+  if (spec.bullet.deformable_world)
+    deformable_world = static_cast<btDeformableMultiBodyDynamicsWorld*>(&world);
   if (!spec.geometry) throw std::invalid_argument("JawRig: the spec has no geometry");
   if (!(frame_period_s > 0.0)) throw std::invalid_argument("JawRig: frame period must be > 0");
   // The largest step <= dt_s dividing the frame period: frames land on steps.
@@ -309,8 +361,10 @@ void JawRig::Impl::step_once() {
     mandible->applyForce(to_bt(force_W * kL), X_WC.getBasis() * to_bt(p_CJ * kL));
   }
   if (load) apply_load();
+  if (member) member->before_bullet_step(static_cast<double>(n) * h, h);
   world.stepSimulation(h, 0, h);
   ++n;
+  if (member) member->after_bullet_step(static_cast<double>(n) * h, h);
   record();
 }
 
@@ -449,6 +503,24 @@ void JawRig::set_disturbance(const Vec3& torque_W, const Vec3& force_W) {
 
 void JawRig::set_load(MandibleLoad* load) {
   impl_->load = load;
+}
+
+RigBulletHandles JawRig::bullet_handles() {
+  if (!impl_->deformable_world) {
+    throw std::logic_error("JawRig: bullet_handles() needs JawBulletSpec::deformable_world");
+  }
+  RigBulletHandles h;
+  h.world = impl_->deformable_world;
+  h.solver = impl_->deformable_solver.get();
+  h.skull = impl_->skull.get();
+  h.mandible = impl_->mandible.get();
+  h.length_per_m = kL;
+  h.tooth_margin = impl_->spec.bullet.margin_m * kL;
+  return h;
+}
+
+void JawRig::set_member(RigWorldMember* member) {
+  impl_->member = member;
 }
 
 const MassProperties& JawRig::mandible_mass() const {

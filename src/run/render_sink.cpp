@@ -382,6 +382,10 @@ void RenderSink::on_food(int /*frame*/, const FoodFrame& food, const FoodBody& b
     out.clear();
     return;
   }
+  if (food.surface_W.size() == mesh.vertices.size()) {
+    out = food.surface_W;  // the soft body's nodes as they are
+    return;
+  }
   out.resize(mesh.vertices.size());
   for (std::size_t i = 0; i < out.size(); ++i) out[i] = food.X_WF * mesh.vertices[i];
 }

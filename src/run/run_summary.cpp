@@ -70,7 +70,8 @@ nlohmann::json run_summary_json(const Scene& scene, const SimulationResult& r) {
                  {"peak_bite_force_N", f.peak_bite_force_N},
                  {"max_penetration_m", f.max_penetration_m},
                  {"median_particle_size_m", f.median_particle_size_m},
-                 {"pieces", f.pieces}};
+                 {"pieces", f.pieces},
+                 {"inertia_scale", f.inertia_scale}};
   }
   if (scene.rest.enabled) {
     const bool newton = scene.rest.relax.solver == RestSolver::kNewton &&

@@ -52,11 +52,11 @@ SimulationResult simulate(const Scene& scene, FrameSink* sink) {
   SkinState state = scene.initial;
   if (integrator) integrator->reset(state);
 
-  // The food pushes on the rig's mandible before every Bullet step (two-way contact).
+  // The food is a soft body in the rig's own Bullet world (two-way contact).
   std::unique_ptr<FoodBody> food;
   if (rig && scene.food) {
     food = std::make_unique<FoodBody>(*scene.food, *scene.jaw);
-    rig->set_load(food.get());
+    food->attach(*rig);
   }
   SimulationResult result;
   if (rig) result.jaw.emplace();
@@ -72,9 +72,8 @@ SimulationResult simulate(const Scene& scene, FrameSink* sink) {
     }
     bodies->prepare(t_k);
     if (rig && !rig->healthy()) {
-      result.outcome = AdvanceResult{RunStatus::kDiverged,
-                                     "jaw rig: the mandible's state is not finite", rig->time_s(),
-                                     -1};
+      result.outcome = AdvanceResult{
+          RunStatus::kDiverged, "jaw rig: the mandible's state is not finite", rig->time_s(), -1};
       break;
     }
     if (!integrator) {
@@ -119,7 +118,7 @@ SimulationResult simulate(const Scene& scene, FrameSink* sink) {
   if (rig) {
     result.jaw->bullet_steps = rig->steps();
     result.jaw->bullet_dt_s = rig->step_s();
-    rig->set_load(nullptr);
+    rig->set_member(nullptr);
   }
   if (food) result.food = food->stats();
   result.wall_time_s =

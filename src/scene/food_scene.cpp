@@ -18,8 +18,9 @@
 //   "strength_Pa": 1e6,                         // > 0, crushing stress; < 1e12
 //   "swallow_size_m": 0.002,                    // > 0, below the food's size
 //   "swallow_mass_kg": 0,                       // >= 0, 0 = never swallowed whole
-//   "damping_s": 0.001,                         // [0, 0.1], contact damping time
-//   "columns": 12,                              // [2, 64] per side of the footprint
+//   "damping_s": 0.001,                         // [0, 0.1], Kelvin-Voigt damping time
+//   "friction": 0.3,                            // [0, 2], Coulomb, food on teeth
+//   "columns": 4,                               // [2, 16] cubes along the longest edge
 //   "comminution": {"selection_fraction": 0.5, "selection_exponent": 1,
 //                   "breakage_exponent": 1.5, "class_ratio": 0.7071}
 // }
@@ -150,7 +151,8 @@ void read_material(const JsonReader& r, FoodSpec& f) {
   f.swallow_size_m = bounded(r, "swallow_size_m", f.swallow_size_m, Range::kPositive, 0.03);
   f.swallow_mass_kg = r.number("swallow_mass_kg", f.swallow_mass_kg, Range::kNonNegative);
   f.damping_s = bounded(r, "damping_s", f.damping_s, Range::kNonNegative, 0.1);
-  f.columns = r.integer("columns", f.columns, 2, 64);
+  f.friction = bounded(r, "friction", f.friction, Range::kNonNegative, 2.0);
+  f.columns = r.integer("columns", f.columns, 2, 16);
   if (auto c = r.find("comminution")) {
     c->expect_object(
         {"selection_fraction", "selection_exponent", "breakage_exponent", "class_ratio"});
@@ -175,7 +177,7 @@ FoodSpec read_food(const JsonReader& r, const std::filesystem::path& scene_dir,
   r.expect_object({"shape", "radius_m", "size_m", "mesh", "start", "offset_m", "feed",
                    "density_kg_m3", "young_modulus_Pa", "poisson_ratio", "viscosity_Pa_s",
                    "adhesion_Pa", "strength_Pa", "swallow_size_m", "swallow_mass_kg", "damping_s",
-                   "columns", "comminution"});
+                   "friction", "columns", "comminution"});
   FoodSpec f;
   read_shape(r, scene_dir, f);
   read_start(r, f);

@@ -386,6 +386,7 @@ Scene parse_scene(const std::string& json_text, const std::string& file_label) {
   if (auto f = root.find("food")) {
     if (!scene.jaw) f->fail("food needs a 'jaw': the teeth are what chew it");
     scene.food = read_food(*f, std::filesystem::path(file_label).parent_path(), *scene.jaw);
+    scene.jaw->bullet.deformable_world = true;  // the food is a soft body in the rig's world
   }
   SkinModel model;
   // A rig-only scene may omit the skin; without a jaw the skin is what runs.

@@ -1,46 +1,46 @@
 #pragma once
 /// \file food_body.hpp
-/// The food between the teeth, coupled both ways to the jaw rig's Bullet mandible
-/// (a MandibleLoad): the teeth squeeze it, it pushes back on the mandible.
+/// The food between the teeth: a tetrahedral Bullet soft body inside the jaw rig's own
+/// (deformable) Bullet world, so the tooth hulls and the food push on each other both
+/// ways through Bullet's rigid-deformable contact, and the servos' force limits decide
+/// whether a closing jaw gets through. Bullet stays behind this adapter (src/food/).
 ///
-/// Model: a bed of columns (a Winkler foundation with finite strain). The food's
-/// footprint in the skull's horizontal plane (X, Z) is cut into a grid of columns
-/// along the bite axis Y; column i has a cross-section a_i and a rest length L_i (the
-/// food's thickness there: 2 sqrt(r^2 - d^2) for a sphere, size_y for a box, the span
-/// between the outermost crossings of a vertical line for a mesh). Before every Bullet
-/// step each column's vertical line is cast against the upper teeth (lowest crossing,
-/// the occlusal surface) and the lower teeth at the mandible's pose (highest
-/// crossing): the gap g_i between them is the column's current length. Per column,
-/// with stretch lambda = g / L:
-///  - elasticity: incompressible Neo-Hookean in uniaxial stress, nominal (per rest
-///    area) compressive stress sigma = (E / 3) (lambda^-2 - lambda); its slope at
-///    lambda = 1 is E, so at small strain the bed's force is E A strain / height; it
-///    stiffens without bound as lambda -> 0, so the teeth cannot cut through intact food;
-///  - contact damping (Kelvin-Voigt): E damping_s (-dg/dt) / L while in contact;
-///  - viscosity (a Maxwell dashpot in series): while loaded the rest length relaxes
-///    toward the gap, L <- g + (L - g) exp(-h E / eta): the food flattens and stays so
-///    (0 = no dashpot: an elastic solid that springs back);
-///  - stickiness: a column pressed against the teeth sticks; when the jaw opens it is
-///    stretched (tension, same law) until its tensile stress exceeds adhesion_Pa, then
-///    it lets go; non-sticky columns carry no tension;
-///  - strength: where the compressive stress would exceed strength_Pa the food crushes
-///    (stress plateau at the strength, the rest length follows the gap: a brittle
-///    solid's crushing); the first crush of a stroke is one breaking stroke of the
-///    comminution model (comminution.hpp): fines leave the bolus, and when the jaw lets
-///    go, the tongue gathers what is left into the starting shape scaled by
-///    (volume left / initial volume)^(1/3).
-/// The force of column i acts on the lower teeth at its lower end, -f_i Y; its sum is
-/// the bite force. Poisson's ratio bulges the food sideways: contact area and drawn
-/// width grow by lambda^-nu. The food's place in the horizontal plane is held by
-/// tongue and cheek (it does not slide): the chewing site, or the feeding path.
-///
-/// Sized once; before_step() allocates nothing.
+/// Model (see the README's food section for the derivations):
+///  - mesh: the food's bounding box cut into cubes (`columns` along its longest edge),
+///    the cubes inside the shape kept, each split into six tetrahedra (Kuhn), node
+///    masses lumped from density x tetrahedron volume;
+///  - elasticity: Bullet's btDeformableNeoHookeanForce, which is Smith et al.'s stable
+///    Neo-Hookean; its linearisation at F = I has Lame parameters (3/4 mu_b,
+///    lambda_b - 5/8 mu_b), so it is given mu_b = 4/3 mu, lambda_b = lambda + 5/6 mu with
+///    mu = E / (2 (1 + nu)), lambda = E nu / ((1 + nu)(1 - 2 nu)): small strains then
+///    follow Hooke's law with the scene's E and nu exactly;
+///  - contact damping: the same force's Kelvin-Voigt damping, damping_s x the elastic
+///    moduli;
+///  - viscosity: a Maxwell element per tetrahedron: the rest shape creeps toward the
+///    current stretch, Dm <- ((1 - a) I + a U) Dm with U the right stretch of F and
+///    a = 1 - exp(-h E / eta): deformation relaxes, and stays when the load goes;
+///  - strength: a tetrahedron whose largest compressive Cauchy stress exceeds
+///    strength_Pa yields (its rest shape flows toward the current one until the stress
+///    is back at the strength): a brittle solid's crushing plateau. The first yield of a
+///    stroke is one breaking stroke of the comminution model (comminution.hpp); when the
+///    stroke ends the tongue gathers what is left: the rest shape becomes the starting
+///    one scaled by (mass left / initial)^(1/3), node masses scaled to match;
+///  - stickiness: a node touching a tooth sticks to that point of the tooth; pulled away
+///    it is held by a spring up to adhesion_Pa x its share of the surface area, then lets
+///    go (the reaction acts on the mandible);
+///  - tongue and cheek: a weak horizontal spring (3 Hz, critically damped) keeps the
+///    bolus's centroid over the chewing site; a feeding path holds every node (50 Hz)
+///    on the path until its last key.
+/// Sized once; a step allocates nothing.
 
 #include "jawsim/food/comminution.hpp"
 #include "jawsim/food/food_spec.hpp"
+#include "jawsim/rig/jaw_rig.hpp"
 #include "jawsim/rig/jaw_rig_spec.hpp"
-#include "jawsim/rig/mandible_load.hpp"
+#include "jawsim/rig/rig_world_member.hpp"
 
+#include <array>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -54,11 +54,14 @@ struct FoodFrame {
   double volume_m3 = 0.0;        ///< mass / density
   int pieces = 0;                ///< expected particle count, rounded, >= 1 while any mass is left
   double bite_force_N = 0.0;     ///< total normal force teeth-food (> 0 compression)
-  double contact_area_m2 = 0.0;  ///< columns touching both arches
+  double contact_area_m2 = 0.0;  ///< food surface touching the lower teeth
   double max_penetration_m = 0.0;  ///< deepest tooth-through-food overlap (see max_penetration)
   bool present = true;             ///< false once swallowed whole
-  /// The drawn food: base_mesh() vertices p map to X_WF p (scaled, squeezed, placed).
+  /// The drawn food: base_mesh() vertices p map to X_WF p (the rest surface placed and
+  /// scaled to the soft body's bounding box now; exporters of rigid parts use it).
   Eigen::Affine3d X_WF = Eigen::Affine3d::Identity();
+  /// The soft body's surface vertices now, in base_mesh()'s order, W (empty when gone).
+  std::vector<Vec3> surface_W;
 };
 
 /// Run statistics (summary.json's food block).
@@ -72,6 +75,7 @@ struct FoodStats {
   double max_penetration_m = 0.0;
   double median_particle_size_m = 0.0;  ///< X50 of all the food, mouth and swallowed
   int pieces = 0;
+  double inertia_scale = 1.0;  ///< S, the nodes' inertia over their mass (FoodBody::mass_scale)
 };
 
 /// A placement the teeth refuse; key names the scene key at fault (e.g. "offset_m").
@@ -85,74 +89,62 @@ class FoodPlacementError : public std::runtime_error {
   std::string key_;
 };
 
-class FoodBody final : public MandibleLoad {
+class FoodBody final : public RigWorldMember {
  public:
-  /// Builds the columns and places the food (throws FoodPlacementError: no teeth on the
-  /// chewing side, the food outside the mouth, or starting inside a tooth).
+  /// Builds the tetrahedral mesh and places the food (throws FoodPlacementError: no
+  /// teeth on the chewing side, the food outside the mouth, or starting inside a tooth).
+  /// No Bullet yet: attach() puts it into a rig's world.
   FoodBody(const FoodSpec& spec, const JawRigSpec& jaw);
+  ~FoodBody() override;
+  FoodBody(const FoodBody&) = delete;
+  FoodBody& operator=(const FoodBody&) = delete;
 
-  MandibleWrench before_step(double t_s, double h_s, const Iso3& X_SM) override;
+  /// Creates the soft body in the rig's deformable world (JawBulletSpec::
+  /// deformable_world) and registers itself as the rig's world member. Once.
+  void attach(JawRig& rig);
+
+  void before_bullet_step(double t_s, double h_s) override;
+  void after_bullet_step(double t_s, double h_s) override;
 
   /// The state after the last step, stamped t_s.
   FoodFrame frame(double t_s) const;
   /// Statistics so far.
   FoodStats stats() const;
-  /// The food's rest shape, centred at its footprint's centre (metres).
-  const TriangleMesh& base_mesh() const { return base_; }
-  /// The chewing site (footprint centre over the first molars, mid-gap at t = 0), S.
+  /// The food's surface at rest in S (triangles of the tetrahedral mesh's boundary);
+  /// FoodFrame::surface_W gives its vertices per frame, in the same order.
+  const TriangleMesh& base_mesh() const { return surface_; }
+  /// The chewing site (footprint centre over the first molars), S.
   const Vec3& site_S() const { return site_S_; }
-  /// The food's free thickness now (the longest column's rest length), m: where an
-  /// unloaded elastic food springs back to and a flowed one stays at.
+  /// The food's height now, m: the distance between the centroids of the nodes that
+  /// were its top and its bottom face at rest (whatever its orientation now). An
+  /// unloaded elastic food springs back to its height, a flowed one stays lower.
   double thickness_m() const;
-  int column_count() const { return static_cast<int>(cols_.size()); }
-  /// Sum of column volumes a_i L_i at rest: the food's volume, m^3.
+  int node_count() const { return static_cast<int>(x0_S_.size()); }
+  int tetra_count() const { return static_cast<int>(tets_.size()); }
+  /// Sum of the tetrahedra's volumes at the start, m^3.
   double rest_volume_m3() const { return volume0_; }
   const SizeClasses& size_classes() const { return classes_; }
+  /// The factor S >= 1 on the nodes' inertia that keeps Bullet's explicit elastic
+  /// update stable at the rig's step (1 before attach()).
+  double mass_scale() const;
 
  private:
-  struct Column {
-    double u = 0.0, w = 0.0;   // footprint offset from the centre (X, Z), m
-    double a0 = 0.0;           // rest cross-section, m^2
-    double L0 = 0.0, L = 0.0;  // rest length at start / now, m
-    double flow = 1.0;         // cross-section growth by viscous flow (volume kept)
-    double y_up = 0.0, y_lo = 0.0;
-    bool hit_up = false, hit_lo = false;
-    double g_prev = 0.0;
-    bool touching = false, stuck = false;
-  };
-  struct Tri {
-    Vec3 a, e1, e2;
-  };
-  /// One tooth's triangles [begin, end) and their bounding box (frame of the arch).
-  struct Tooth {
-    std::size_t begin = 0, end = 0;
-    Eigen::AlignedBox3d box;
-  };
-
+  struct Impl;
+  void place(const FoodSpec& spec, const JawRigSpec& jaw);
   Vec3 centre_S(double t_s) const;
-  void cast_upper(const Vec3& c);
-  void cast_lower(const Vec3& c, const Iso3& X_SM);
-  void end_stroke();
-  bool clear_of_gathered_food() const;
+  double highest_frequency_rad_s() const;
 
   FoodSpec spec_;
-  TriangleMesh base_;
   Vec3 site_S_ = Vec3::Zero();
-  double rest_y_S_ = 0.0;  // centre height at t = 0 (drawn when carried)
-  std::vector<Column> cols_;
-  std::vector<Tri> upper_, lower_M_;  // near the site; lower in M
-  std::vector<Tooth> upper_teeth_, lower_teeth_M_;
+  Vec3 start_S_ = Vec3::Zero();           // centre of the food at t = 0
+  std::vector<Vec3> x0_S_;                // rest nodes, centred at the origin
+  std::vector<std::array<int, 4>> tets_;  // positively oriented
+  std::vector<double> node_area_m2_;      // surface area share per node (0 inside)
+  std::vector<double> tri_area_m2_;       // per surface triangle, at rest
+  TriangleMesh surface_;                  // boundary, vertices = the nodes (placed at start)
   double volume0_ = 0.0;
-  double scale_ = 1.0;         // gathered bolus: (V / V0)^(1/3)
-  double crush_lambda_ = 0.0;  // stretch at which the stress reaches strength_Pa
-  Vec3 cached_c_ = Vec3::Constant(1e30);
-  double cached_scale_ = -1.0;
   SizeClasses classes_;
-  bool broken_ = false, stroke_ = false, stroke_broke_ = false, present_ = true;
-  int chews_ = 0, breaking_ = 0;
-  double force_N_ = 0.0, area_m2_ = 0.0, penetration_m_ = 0.0;
-  double peak_force_N_ = 0.0, max_penetration_m_ = 0.0;
-  double t_last_s_ = 0.0;
+  std::unique_ptr<Impl> impl_;
 };
 
 /// A UV sphere (radius r, `rings` x 2 `rings` quads) and a box, centred at the origin:

@@ -64,9 +64,14 @@ struct FoodSpec {
   double swallow_size_m = 2e-3;  ///< broken particles finer than this leave, > 0
   /// Once the bolus in the mouth weighs less than this, it is swallowed whole. 0 = never.
   double swallow_mass_kg = 0.0;  ///< >= 0
-  /// Contact damping as a Kelvin-Voigt time: damping stress E * damping_s * strain rate.
+  /// Kelvin-Voigt damping time of the elasticity: damping stress = damping_s x the
+  /// elastic stress rate (Bullet's Neo-Hookean damping, mu and lambda scaled by it).
   double damping_s = 1e-3;  ///< >= 0
-  int columns = 12;         ///< columns per side of the footprint grid, [2, 64]
+  /// Coulomb friction between food and teeth, >= 0.
+  double friction = 0.3;
+  /// Tetrahedral mesh resolution: cubes along the food's longest edge, [2, 64]
+  /// (each cube is six tetrahedra).
+  int columns = 4;
   ComminutionSpec comminution;
 };
 

@@ -24,6 +24,7 @@
 #include "jawsim/rig/jaw_rig_spec.hpp"
 #include "jawsim/rig/mandible_load.hpp"
 #include "jawsim/rig/mass_properties.hpp"
+#include "jawsim/rig/rig_world_member.hpp"
 
 #include <memory>
 
@@ -87,6 +88,11 @@ class JawRig final : public BodyMotion {
   /// A load asked for its wrench before every following step (the food in the mouth);
   /// null removes it. Not owned: it must outlive the rig's steps.
   void set_load(MandibleLoad* load);
+  /// The rig's Bullet objects for a body that joins its world (JawBulletSpec::
+  /// deformable_world must be set; throws std::logic_error otherwise).
+  RigBulletHandles bullet_handles();
+  /// A member called around every following Bullet step; null removes it. Not owned.
+  void set_member(RigWorldMember* member);
 
   /// Mass properties of the mandible with its lower teeth, in M.
   const MassProperties& mandible_mass() const;

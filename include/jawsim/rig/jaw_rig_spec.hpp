@@ -4,9 +4,9 @@
 /// geometry, mass, joint, servos, motion and Bullet settings. The scene loader fills
 /// it from the scene's "jaw" object; JawRig simulates it.
 
+#include "jawsim/mesh/triangle_mesh.hpp"
 #include "jawsim/rig/jaw_joint.hpp"
 #include "jawsim/rig/jaw_motion.hpp"
-#include "jawsim/mesh/triangle_mesh.hpp"
 
 #include <memory>
 #include <string>
@@ -52,6 +52,10 @@ struct JawBulletSpec {
   /// Coulomb friction coefficient between teeth (enamel on enamel, wet). Bullet
   /// multiplies the two bodies' coefficients, so each body gets its square root.
   double friction = 0.1;
+  /// Build the world as Bullet's deformable world (btDeformableMultiBodyDynamicsWorld)
+  /// so that deformable bodies (the food) can join it, instead of the plain rigid
+  /// btDiscreteDynamicsWorld. Set by the scene when it has food; not a scene key.
+  bool deformable_world = false;
 };
 
 struct JawRigSpec {
