@@ -304,6 +304,7 @@ void FoodBody::place(const FoodSpec& spec, const JawRigSpec& jaw) {
   const double rest_y = 0.5 * (y_up + y_lo) + spec.offset_m.y();
   const Vec3 c0 = centre_S(0.0);
   start_S_ = Vec3(c0.x(), rest_y + (c0.y() - site_S_.y() - spec.offset_m.y()), c0.z());
+  chew_S_ = Vec3(end_c.x(), rest_y, end_c.z());
   // Inside a tooth: on a 7 x 7 grid of vertical lines over the footprint, the food's
   // thickness must fit the teeth's gap at t = 0.
   Eigen::AlignedBox3d box;
@@ -444,6 +445,8 @@ struct FoodBody::Impl {
   double peak_force_N = 0.0, max_penetration_m = 0.0;
   bool upper_contact = false;
   double t_s = 0.0;
+  btVector3 tongue_target_B{0, 0, 0};  // chewing point in the mandible's body frame, Bullet units
+  btVector3 tongue_up_B{0, 1, 0};      // the head's up at t = 0 in that frame
 };
 
 FoodBody::~FoodBody() {
@@ -510,6 +513,20 @@ void FoodBody::attach(JawRig& rig) {
       for (int c = a + 1; c < 4; ++c) edges.insert({std::min(t[a], t[c]), std::max(t[a], t[c])});
   for (const auto& [i, j] : edges) b.appendLink(i, j);
   b.initializeDmInverse();
+  // Bullet's updateDeformation() also extracts every tetrahedron's rotation (used by its
+  // corotated linear-elastic force only, never by the Neo-Hookean one) from the affine
+  // map B = sum_n x_n P^-1_n by an iteration of up to 100 steps, a sin and a cos each.
+  // initializeDmInverse() builds P^-1 from the absolute node positions (here ~60 mm from
+  // the origin in mm units): B came out far from a rotation, the iteration ran to its cap,
+  // and it took 65-85 % of a run (perf on chew_carrot.json). A translation-invariant
+  // P^-1 from the rest shape, P^-1_j = (-sum_k G_kj, G_0j, G_1j, G_2j) with G = Dm^-1,
+  // makes B = Ds Dm^-1 = F, a near-rotation that the iteration settles in a step or two.
+  for (int j = 0; j < b.m_tetras.size(); ++j) {
+    btSoftBody::Tetra& t = b.m_tetras[j];
+    const btMatrix3x3& G = t.m_Dm_inverse;
+    for (int c = 0; c < 3; ++c)
+      t.m_P_inv[c] = btVector4(-(G[0][c] + G[1][c] + G[2][c]), G[0][c], G[1][c], G[2][c]);
+  }
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // Bullet's scratch has no constructor
   b.m_tetraScratches.resize(b.m_tetras.size());
@@ -547,6 +564,12 @@ void FoodBody::attach(JawRig& rig) {
   world.getSolverInfo().m_deformable_maxErrorReduction = 200.0;
   // Bullet's explicit mode (elastic forces explicit, damping implicit); its implicit
   // mode blew up at the first contact (tried on the plate press).
+  // The chewing point (footprint centre over the first molar at the food's resting
+  // height), fixed in the mandible's Bullet body frame from its pose at t = 0.
+  // (Bullet's body frame is the mandible's principal axes: its up is the head's +Y at
+  // t = 0 carried along.)
+  m.tongue_target_B = m.rig.mandible->getWorldTransform().inverse() * bt_vec(chew_S_ * kL);
+  m.tongue_up_B = m.rig.mandible->getWorldTransform().getBasis().transpose() * btVector3(0, 1, 0);
   m.stick.assign(static_cast<std::size_t>(n), Impl::Stick{});
   m.touching.assign(static_cast<std::size_t>(n), 0);
   m.contact_on.assign(static_cast<std::size_t>(n), nullptr);
@@ -573,6 +596,21 @@ void FoodBody::before_bullet_step(double t_s, double h_s) {
   c /= M;
   v /= M;
   const bool carried = spec_.start == FoodStart::kFeed && t_s < spec_.feed_path.back().t_s;
+  // Tongue and cheek (buccinator): between strokes they push the bolus back onto the
+  // chewing side's occlusal table. Modelled as a critically damped spring of natural
+  // frequency kTongueOmega on the bolus's centroid toward the chewing point fixed in the
+  // mandible (it moves with the jaw's opening and lateral shift), acting only along the
+  // mandible's occlusal plane (its X and Z axes): the teeth and the weight decide the
+  // height, and the spring adds nothing to the bite force (which is vertical). Given as
+  // an acceleration, it acts on the scaled inertia as on the true one (mass_scale()).
+  const btTransform& X_WB = m.rig.mandible->getWorldTransform();
+  const btVector3 target_W = X_WB * m.tongue_target_B;
+  const btVector3 target_v =
+      m.rig.mandible->getVelocityInLocalPoint(target_W - m.rig.mandible->getCenterOfMassPosition());
+  btVector3 tongue_dv =
+      kTongueOmega * kTongueOmega * (target_W - c) + 2.0 * kTongueOmega * (target_v - v);
+  const btVector3 up_W = X_WB.getBasis() * m.tongue_up_B;  // the mandible's up, W
+  tongue_dv -= tongue_dv.dot(up_W) * up_W;
   const Vec3 rest_shift = start_S_ - centre_S(0.0);  // the path is of the centre's place
   for (int i = 0; i < n; ++i) {
     btSoftBody::Node& node = b.m_nodes[i];
@@ -586,11 +624,7 @@ void FoodBody::before_bullet_step(double t_s, double h_s) {
       f = mi * (kHandOmega * kHandOmega * (bt_vec(p) - node.m_x) +
                 2.0 * kHandOmega * (bt_vec(vp) - node.m_v));
     } else {
-      // Tongue and cheek: the centroid held over the site horizontally (X, Z).
-      const btVector3 site = bt_vec(site_S_ * kL);
-      btVector3 d = kTongueOmega * kTongueOmega * (site - c) - 2.0 * kTongueOmega * v;
-      d.setY(0.0);
-      f = mi * d;
+      f = mi * tongue_dv;
     }
     // The weight, on the true mass (the inertia may be scaled, see attach()).
     f += (m.true_mass[static_cast<std::size_t>(i)] * m.scale * m.scale * m.scale * kL) *
@@ -695,7 +729,9 @@ void FoodBody::after_bullet_step(double t_s, double h_s) {
   const bool overloaded =
       m.area_m2 > 0.0 && m.force_N > spec_.strength_Pa * m.area_m2 * (1.0 - kNominalSlack);
   bool crushed = false;
-  for (int j = 0; j < b.m_tetras.size(); ++j) {
+  // Nothing flows or yields in an elastic food that is not overloaded: skip the
+  // per-tetrahedron eigen-decompositions (a quarter of a step's time otherwise).
+  for (int j = 0; (a_visc > 0.0 || overloaded) && j < b.m_tetras.size(); ++j) {
     btSoftBody::Tetra& t = b.m_tetras[j];
     const btVector3 x0 = t.m_n[0]->m_x;
     const btMatrix3x3 Ds(

@@ -247,6 +247,10 @@ btDiscreteDynamicsWorld& make_world(const JawBulletSpec& b,
       dispatcher.get(), &broadphase, constraint.get(), config.get(), deformable.get());
   // The sparse distance field's cells, in Bullet's unit (mm): 0.2 mm resolves a tooth's
   // cusps; Bullet's default (0.005, meant for metres) would make millions of cells.
+  // Its hash table: Bullet's 2383 buckets chain tens of cells each once the food has
+  // swept the mouth (every tooth hull keeps its own cells, none is ever collected), and
+  // the lookups took a quarter of a chewing run; 65521 buckets keep the chains short.
+  dw->getWorldInfo().m_sparsesdf.Initialize(65521);
   dw->getWorldInfo().m_sparsesdf.setDefaultVoxelsz(0.2);
   dw->getWorldInfo().m_sparsesdf.Reset();
   solver = std::move(constraint);

@@ -28,9 +28,9 @@
 ///  - stickiness: a node touching a tooth sticks to that point of the tooth; pulled away
 ///    it is held by a spring up to adhesion_Pa x its share of the surface area, then lets
 ///    go (the reaction acts on the mandible);
-///  - tongue and cheek: a weak horizontal spring (3 Hz, critically damped) keeps the
-///    bolus's centroid over the chewing site; a feeding path holds every node (50 Hz)
-///    on the path until its last key.
+///  - tongue and cheek: a critically damped spring (3 Hz) along the mandible's occlusal
+///    plane pulls the bolus's centroid back over the chewing point fixed in the
+///    mandible; a feeding path holds every node (50 Hz) on the path until its last key.
 /// Sized once; a step allocates nothing.
 
 #include "jawsim/food/comminution.hpp"
@@ -137,6 +137,7 @@ class FoodBody final : public RigWorldMember {
   FoodSpec spec_;
   Vec3 site_S_ = Vec3::Zero();
   Vec3 start_S_ = Vec3::Zero();           // centre of the food at t = 0
+  Vec3 chew_S_ = Vec3::Zero();            // centre at the chewing site (end of a feed), t = 0 pose
   std::vector<Vec3> x0_S_;                // rest nodes, centred at the origin
   std::vector<std::array<int, 4>> tets_;  // positively oriented
   std::vector<double> node_area_m2_;      // surface area share per node (0 inside)
