@@ -412,7 +412,13 @@ constexpr double kStableStep = 0.5;
 /// The nominal stress may fall short of the strength by this fraction when an element
 /// yields: the contact area counts whole triangles only, so it is a little short.
 constexpr double kNominalSlack = 0.05;
-/// A stroke ends once the bite force is below this and nothing touches the upper teeth.
+/// The smallest rest volume crushing leaves an element, over its gathered volume.
+constexpr double kCrushedVolume = 0.35;
+/// A stroke ends once the food has not been pressed between the teeth (touching the
+/// upper teeth with a bite force above kStrokeEndForce_N) for this long, s: contact
+/// flickers for a step or two while the teeth slide, the tongue's push may keep the food
+/// against a lower tooth's side, and sticky food stays on the upper teeth and pulls.
+constexpr double kStrokeReleaseTime_s = 0.05;
 constexpr double kStrokeEndForce_N = 0.1;
 
 }  // namespace
@@ -444,9 +450,13 @@ struct FoodBody::Impl {
   double force_N = 0.0, area_m2 = 0.0, penetration_m = 0.0, adhesion_N = 0.0;
   double peak_force_N = 0.0, max_penetration_m = 0.0;
   bool upper_contact = false;
+  double since_loaded_s = 0.0;  // time since the food was last pressed between the teeth
   double t_s = 0.0;
   btVector3 tongue_target_B{0, 0, 0};  // chewing point in the mandible's body frame, Bullet units
   btVector3 tongue_up_B{0, 1, 0};      // the head's up at t = 0 in that frame
+  btMatrix3x3 R_BW0;                   // the mandible's body frame from W at t = 0
+  double chew_y0 = 0.0;                // the chewing point's height at t = 0, Bullet units
+  bool gather_pending = false;         // a broken bolus waits for the next gape
 };
 
 FoodBody::~FoodBody() {
@@ -569,7 +579,9 @@ void FoodBody::attach(JawRig& rig) {
   // (Bullet's body frame is the mandible's principal axes: its up is the head's +Y at
   // t = 0 carried along.)
   m.tongue_target_B = m.rig.mandible->getWorldTransform().inverse() * bt_vec(chew_S_ * kL);
-  m.tongue_up_B = m.rig.mandible->getWorldTransform().getBasis().transpose() * btVector3(0, 1, 0);
+  m.R_BW0 = m.rig.mandible->getWorldTransform().getBasis().transpose();
+  m.tongue_up_B = m.R_BW0 * btVector3(0, 1, 0);
+  m.chew_y0 = kL * chew_S_.y();
   m.stick.assign(static_cast<std::size_t>(n), Impl::Stick{});
   m.touching.assign(static_cast<std::size_t>(n), 0);
   m.contact_on.assign(static_cast<std::size_t>(n), nullptr);
@@ -745,7 +757,14 @@ void FoodBody::after_bullet_step(double t_s, double h_s) {
     const Vec3 eps = stretch - Vec3::Ones();
     const double sigma_min = (2.0 * mu * eps).minCoeff() + lambda * eps.sum();
     double a = a_visc;
-    if (overloaded && -sigma_min > spec_.strength_Pa) {
+    // Crushed food compacts into a layer of particles, it does not flow to nothing: an
+    // element whose rest volume is down to kCrushedVolume of its gathered one stops
+    // yielding (and then bears load elastically), so the teeth never pinch the food
+    // to zero thickness (where the two contact sets fight over the same nodes).
+    const bool compacted =
+        t.m_element_measure <
+        kCrushedVolume * m.measure0[static_cast<std::size_t>(j)] * m.scale * m.scale * m.scale;
+    if (overloaded && !compacted && -sigma_min > spec_.strength_Pa) {
       a = std::max(a, 1.0 - spec_.strength_Pa / -sigma_min);
       crushed = true;
     }
@@ -759,7 +778,9 @@ void FoodBody::after_bullet_step(double t_s, double h_s) {
 
   // Strokes: loading past 1 N starts one; the first crush of a stroke is a breaking
   // stroke; the stroke ends when the jaw lets go (no force, no upper contact).
-  if (!m.stroke && m.force_N > kStrokeForce_N) {
+  const bool loaded = m.upper_contact && m.force_N > kStrokeEndForce_N;
+  m.since_loaded_s = loaded ? 0.0 : m.since_loaded_s + h_s;
+  if (!m.stroke && m.force_N > kStrokeForce_N && m.upper_contact) {
     m.stroke = true;
     m.stroke_broke = false;
     ++m.chews;
@@ -774,7 +795,7 @@ void FoodBody::after_bullet_step(double t_s, double h_s) {
     m.broken = true;
     classes_.stroke();
   }
-  if (m.stroke && m.force_N < kStrokeEndForce_N && !m.upper_contact) {
+  if (m.stroke && m.since_loaded_s >= kStrokeReleaseTime_s) {
     m.stroke = false;
     if (m.broken) {
       m.broken = false;
@@ -783,18 +804,39 @@ void FoodBody::after_bullet_step(double t_s, double h_s) {
         m.present = false;
         m.rig.world->removeSoftBody(&b);
       } else {
-        // The tongue gathers the pieces into the starting shape, scaled to what is left.
-        m.scale = std::cbrt(std::max(0.0, classes_.mouth_mass_kg() / classes_.initial_mass_kg()));
-        for (int j = 0; j < b.m_tetras.size(); ++j) {
-          b.m_tetras[j].m_Dm_inverse = m.Dm0_inv[static_cast<std::size_t>(j)] * (1.0 / m.scale);
-          b.m_tetras[j].m_element_measure =
-              m.measure0[static_cast<std::size_t>(j)] * m.scale * m.scale * m.scale;
-        }
-        for (int i = 0; i < n; ++i)
-          b.setMass(i, m.mass0[static_cast<std::size_t>(i)] * m.scale * m.scale * m.scale);
-        b.m_bUpdateRtCst = true;  // Bullet re-reads the masses
+        m.gather_pending = true;  // at the next gape, below
       }
     }
+  }
+  // The tongue gathers the pieces into one bolus, the starting shape scaled to what is
+  // left, and lays it back on the occlusal table, once the mouth is open again at least
+  // as wide as at t = 0 (where the food fitted between the teeth): the bolus's nodes are
+  // placed on that shape at the chewing point (fixed in the mandible, in the starting
+  // orientation relative to it) and move with the mandible. Crushed food snapped back to
+  // its rest shape while still between the teeth would spring into them.
+  const btTransform& X_WB = m.rig.mandible->getWorldTransform();
+  const btVector3 chew_W = X_WB * m.tongue_target_B;
+  if (m.gather_pending && chew_W.y() <= m.chew_y0 + 0.1e-3 * kL) {
+    m.gather_pending = false;
+    m.scale = std::cbrt(std::max(0.0, classes_.mouth_mass_kg() / classes_.initial_mass_kg()));
+    const double s3 = m.scale * m.scale * m.scale;
+    for (int j = 0; j < b.m_tetras.size(); ++j) {
+      b.m_tetras[j].m_Dm_inverse = m.Dm0_inv[static_cast<std::size_t>(j)] * (1.0 / m.scale);
+      b.m_tetras[j].m_element_measure = m.measure0[static_cast<std::size_t>(j)] * s3;
+    }
+    const btVector3 com = m.rig.mandible->getCenterOfMassPosition();
+    for (int i = 0; i < n; ++i) {
+      const std::size_t k = static_cast<std::size_t>(i);
+      btSoftBody::Node& node = b.m_nodes[i];
+      node.m_x = X_WB * (m.tongue_target_B + m.R_BW0 * bt_vec(m.scale * kL * x0_S_[k]));
+      node.m_q = node.m_x;
+      node.m_v = m.rig.mandible->getVelocityInLocalPoint(node.m_x - com);
+      node.m_vn = node.m_v;
+      b.setMass(i, m.mass0[k] * s3);
+      m.stick[k].on = nullptr;
+    }
+    b.m_bUpdateRtCst = true;  // Bullet re-reads the masses
+    b.updateBounds();
   }
   m.peak_force_N = std::max(m.peak_force_N, m.force_N);
   m.max_penetration_m = std::max(m.max_penetration_m, m.penetration_m);
