@@ -21,10 +21,12 @@
 ///    a = 1 - exp(-h E / eta): deformation relaxes, and stays when the load goes;
 ///  - strength: a tetrahedron whose largest compressive Cauchy stress exceeds
 ///    strength_Pa yields (its rest shape flows toward the current one until the stress
-///    is back at the strength): a brittle solid's crushing plateau. The first yield of a
-///    stroke is one breaking stroke of the comminution model (comminution.hpp); when the
-///    stroke ends the tongue gathers what is left: the rest shape becomes the starting
-///    one scaled by (mass left / initial)^(1/3), node masses scaled to match;
+///    is back at the strength), down to 35 % of its rest volume (crushed food is a layer
+///    of particles): a brittle solid's crushing plateau. The first yield of a stroke is
+///    one breaking stroke of the comminution model (comminution.hpp); at the next gape
+///    the tongue gathers what is left: the rest shape becomes the starting one scaled by
+///    (mass left / initial)^(1/3), node masses scaled to match, laid back on the
+///    occlusal table at the chewing point;
 ///  - stickiness: a node touching a tooth sticks to that point of the tooth; pulled away
 ///    it is held by a spring up to adhesion_Pa x its share of the surface area, then lets
 ///    go (the reaction acts on the mandible);
