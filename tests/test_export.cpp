@@ -11,6 +11,7 @@
 #include "jawsim/export/gltf_writer.hpp"
 #include "jawsim/export/run_folder.hpp"
 #include "jawsim/export/viewer_page.hpp"
+#include "jawsim/mesh/triangle_mesh.hpp"
 #include "jawsim/render/png_io.hpp"
 #include "jawsim/run/runner.hpp"
 #include "jawsim/scene/scene.hpp"
@@ -293,6 +294,7 @@ const fs::path& eat_run() {
     for (auto& [name, file] : j["jaw"]["meshes"].items())
       file = meshes + fs::path(file.get<std::string>()).filename().string();
     j["skin"]["face"]["mesh"] = meshes + "face_coarse.glb";
+    j["skin"]["face"]["eyes"] = meshes + "eyes.obj";  // skull-fixed eyeballs (issue 15)
     const fs::path scene_file =
         tmp / ("jawsim_test_export_eat_" + key + "_" + std::to_string(::getpid()) + ".json");
     std::ofstream(scene_file) << j.dump();
@@ -418,6 +420,46 @@ TEST(EatExport, MandibleAndLowerTeethFollowBodiesCsvAndTheSkullStays) {
   EXPECT_EQ(sampler_for(doc, node_named(doc, "upper_teeth"), "translation"), nullptr);
 }
 
+/// The eye nodes of an export: every object of eyes.obj a node of group "eyes" with no
+/// animation channel (skull-fixed; the skull does not move), a wet material (roughness
+/// at most 0.2, the bones' 0.7) and exactly eyes.obj's vertices; pupils darker than
+/// irises, irises darker than the sclera.
+void expect_skull_fixed_eyes(const GlbFile& f) {
+  const json doc = doc_of(f);
+  const std::vector<TriangleMesh> eyes =
+      load_mesh_objects(fs::path(JAWSIM_SOURCE_ASSETS) / "meshes" / "eyes.obj", "test", "eyes");
+  ASSERT_EQ(eyes.size(), 6u);
+  std::map<std::string, double> luminance;
+  for (const TriangleMesh& eye : eyes) {
+    const int node = node_named(doc, eye.name);
+    ASSERT_GE(node, 0) << eye.name;
+    EXPECT_EQ(doc["nodes"][node]["extras"]["group"], "eyes") << eye.name;
+    EXPECT_EQ(sampler_for(doc, node, "translation"), nullptr) << eye.name;
+    EXPECT_EQ(sampler_for(doc, node, "rotation"), nullptr) << eye.name;
+    const json& prim = doc["meshes"][doc["nodes"][node]["mesh"].get<int>()]["primitives"][0];
+    const json& mat = doc["materials"][prim["material"].get<int>()]["pbrMetallicRoughness"];
+    EXPECT_LE(mat["roughnessFactor"].get<double>(), 0.2) << eye.name;
+    const std::vector<float> x = accessor_floats(f, prim["attributes"]["POSITION"]);
+    ASSERT_EQ(x.size(), 3 * eye.vertices.size()) << eye.name;
+    double worst = 0.0;
+    for (size_t i = 0; i < eye.vertices.size(); ++i)
+      for (int c = 0; c < 3; ++c)
+        worst = std::max(worst, std::abs(x[3 * i + c] - eye.vertices[i][c]));
+    EXPECT_LE(worst, 1e-7) << eye.name;  // float32 of positions already float32 in assimp
+    const json& rgba = mat["baseColorFactor"];
+    luminance[eye.name] = rgba[0].get<double>() + rgba[1].get<double>() + rgba[2].get<double>();
+  }
+  for (const char* side : {"R", "L"}) {
+    const std::string e = std::string("eye_") + side + "_";
+    EXPECT_LT(luminance[e + "pupil"], luminance[e + "iris"]) << side;
+    EXPECT_LT(luminance[e + "iris"], luminance[e + "sclera"]) << side;
+  }
+}
+
+TEST(EatExport, TheEyesAreSkullFixedNodesWithAWetMaterial) {
+  expect_skull_fixed_eyes(read_glb(eat_run() / kAnimationGlb));
+}
+
 std::string validator_command(const fs::path& file) {
   return "node '" JAWSIM_SOURCE_DIR "/tools/web/validate_gltf.mjs' '" + file.string() + "'";
 }
@@ -454,6 +496,7 @@ TEST_F(ExportCli, ExportOfAFolderWritesTheRunsAnimationAgain) {
   for (int k : {0, 5, 10})
     EXPECT_EQ(skin_at(a, node_named(da, "skin"), k), skin_at(b, node_named(db, "skin"), k)) << k;
   EXPECT_TRUE(fs::file_size(d / kViewerHtml) > fs::file_size(d / kAnimationGlb));
+  expect_skull_fixed_eyes(b);  // from bodies.obj's eye objects
   const Outcome v = shell(validator_command(d / kAnimationGlb));
   EXPECT_EQ(v.exit_code, 0) << v.out;
 }

@@ -2,9 +2,9 @@
 // rest and the linear static sag, an opening jaw (anchors, inversion, strain, the gap
 // spanned), closed lips while chewing, the sleeping-skin bound, and seam welding.
 
-#include "jawsim/lattice/blend_frames.hpp"
 #include "jawsim/base/errors.hpp"
 #include "jawsim/face/face_mesh.hpp"
+#include "jawsim/lattice/blend_frames.hpp"
 #include "jawsim/lattice/forces.hpp"
 #include "jawsim/run/simulation.hpp"
 
@@ -91,6 +91,35 @@ TEST(FaceScene, ANegativeCornerRadiusIsRefused) {
     FAIL() << "no error";
   } catch (const InputError& e) {
     EXPECT_EQ(std::string(e.what()), "s.json: skin.face.corner_radius_m: must be >= 0, got -0.01");
+  }
+}
+
+// skin.face.eyes: the bundled eyes.obj loads as six skull-fixed objects (pupil, iris,
+// sclera per eye); an empty path and a missing file are refused naming the key.
+TEST(FaceScene, EyesLoadAsSkullFixedObjectsAndBadPathsAreRefused) {
+  json j = kinematic_face(0.0, 0.0, 0.1);
+  j["skin"]["face"]["eyes"] = kAssets + "/meshes/eyes.obj";
+  const Scene scene = parse_scene(j.dump(), "s.json");
+  ASSERT_EQ(scene.eyes.size(), 6u);
+  EXPECT_EQ(scene.eyes.front().name, "eye_R_pupil");
+  EXPECT_EQ(scene.eyes.back().name, "eye_L_sclera");
+  EXPECT_TRUE(parse_scene(kinematic_face(0.0, 0.0, 0.1).dump(), "s.json").eyes.empty());
+  j["skin"]["face"]["eyes"] = "";
+  try {
+    parse_scene(j.dump(), "s.json");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "s.json: skin.face.eyes: expected a file path, got an empty string");
+  }
+  j["skin"]["face"]["eyes"] = "/nonexistent/eyes.obj";
+  try {
+    parse_scene(j.dump(), "s.json");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind("s.json: skin.face.eyes: ", 0), 0u) << what;
+    EXPECT_NE(what.find("/nonexistent/eyes.obj"), std::string::npos) << what;
   }
 }
 

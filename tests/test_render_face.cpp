@@ -215,6 +215,69 @@ TEST(FaceRender, OnTheOpenFaceSheetTheSkullShowsInTheThreeQuarterView) {
   EXPECT_GT(visible_bone_pixels(face_skin(), FaceView::kThreeQuarter), 500);
 }
 
+// Issue 15, eyes: eyes.obj (skull-fixed eyeballs) on the closed head at rest, front
+// view. Eye pixels are where a render with the eyes differs from one without (the depth
+// test leaves every other pixel identical). Each eye shows through its lids, not
+// covered by skin: on each half of the picture (the subject's right eye on the left) a
+// few dozen eye pixels, among them dark iris and pupil pixels and light, unsaturated
+// sclera pixels; and all of them lie within the upper half of the head's height. With
+// every eye colour set to black the only light left on an eye is its specular
+// highlight: each eye still has bright pixels, its catch light.
+struct EyePixels {
+  long left = 0, right = 0;                ///< eye pixels in each half of the picture
+  long dark = 0, sclera = 0;               ///< max channel < 90; light grey
+  long bright_left = 0, bright_right = 0;  ///< max channel > 150, per half
+  int y_min = 1 << 30, y_max = -1;         ///< rows holding eye pixels
+};
+
+EyePixels eye_pixels(const FaceColours& colours) {
+  FaceBones with_eyes = bones();
+  with_eyes.eyes = load_mesh_objects(kMeshes / "eyes.obj", "test", "eyes");
+  FaceRenderOptions with;
+  with.colours = colours;
+  FaceRenderOptions without = with;
+  without.show_eyes = false;
+  FaceRenderer a(with_eyes, skin_geometry(head_skin()), with);
+  FaceRenderer b(with_eyes, skin_geometry(head_skin()), without);
+  const Image ia = a.render(head_skin().initial.x_W, Iso3::Identity());
+  const Image ib = b.render(head_skin().initial.x_W, Iso3::Identity());
+  EyePixels e;
+  for (int y = 0; y < ia.height; ++y) {
+    for (int x = 0; x < ia.width; ++x) {
+      const std::uint8_t* p = ia.pixel(x, y);
+      if (std::equal(p, p + 3, ib.pixel(x, y))) continue;
+      (x < ia.width / 2 ? e.left : e.right) += 1;
+      const int hi = std::max({p[0], p[1], p[2]}), lo = std::min({p[0], p[1], p[2]});
+      e.dark += hi < 90 ? 1 : 0;
+      e.sclera += lo > 150 && hi - lo < 45 ? 1 : 0;
+      (x < ia.width / 2 ? e.bright_left : e.bright_right) += hi > 150 ? 1 : 0;
+      e.y_min = std::min(e.y_min, y);
+      e.y_max = std::max(e.y_max, y);
+    }
+  }
+  return e;
+}
+
+TEST(FaceRender, OnTheHeadTheEyesShowThroughTheLidsAndCatchTheLight) {
+  const EyePixels e = eye_pixels(FaceColours{});
+  std::printf(
+      "eye pixels (front, 480 x 360): left %ld, right %ld; dark %ld, sclera %ld, rows %d-%d\n",
+      e.left, e.right, e.dark, e.sclera, e.y_min, e.y_max);
+  EXPECT_GT(e.left, 40);
+  EXPECT_GT(e.right, 40);
+  EXPECT_GT(e.dark, 20);
+  EXPECT_GT(e.sclera, 10);
+  EXPECT_GE(e.y_min, 0);
+  EXPECT_LT(e.y_max, 180);  // the eyes sit in the upper half of the head's picture
+  FaceColours black;
+  black.sclera = black.iris = black.pupil = Eigen::Vector3f::Zero();
+  const EyePixels glint = eye_pixels(black);
+  std::printf("black eyes: %ld and %ld pixels brighter than 150 (the highlights)\n",
+              glint.bright_left, glint.bright_right);
+  EXPECT_GE(glint.bright_left, 2);
+  EXPECT_GE(glint.bright_right, 2);
+}
+
 // Sample pictures for people (not checked): JAWSIM_RENDER_SAMPLES=DIR ctest -R Samples.
 TEST(FaceRender, WritesSamplesWhenAsked) {
   const char* dir = std::getenv("JAWSIM_RENDER_SAMPLES");

@@ -929,6 +929,125 @@ def check_seams(meshes_dir):
           "face.obj's lattice (%d nodes, %d springs)" % (n1, len(e1)))
 
 
+
+# ------------------------------------------------------------------- eyes
+EYE_PARTS = ("pupil", "iris", "sclera")
+
+
+def weld(verts, faces):
+    """Faces re-indexed onto unique positions (the eye's parts share their
+    rims as duplicated vertices)."""
+    index, out_v = {}, []
+    remap = []
+    for p in verts:
+        if p not in index:
+            index[p] = len(out_v)
+            out_v.append(p)
+        remap.append(index[p])
+    return out_v, [tuple(remap[i] for i in f) for f in faces]
+
+
+def check_eyes(meshes_dir):
+    """eyes.obj: per eye (R = -X, L = +X) pupil, iris and sclera objects that
+    together close an outward sphere; returns {side: (centre, radius)}."""
+    objects = {name: (v, f) for name, v, f in
+               read_obj(os.path.join(meshes_dir, "eyes.obj"))}
+    check(sorted(objects) == sorted("eye_%s_%s" % (s, k) for s in "RL"
+                                    for k in EYE_PARTS),
+          "eyes.obj: objects eye_{R,L}_{pupil,iris,sclera}")
+    eyes = {}
+    for side in "RL":
+        verts, faces = [], []
+        for part in EYE_PARTS:
+            v, f = objects.get("eye_%s_%s" % (side, part), ([], []))
+            base = len(verts)
+            verts.extend(v)
+            faces.extend(tuple(i + base for i in t) for t in f)
+        wv, wf = weld(verts, faces)
+        if not wv:
+            check(False, "eye %s: has vertices" % side)
+            continue
+        c = tuple(sum(p[k] for p in wv) / len(wv) for k in range(3))
+        lo, hi = min(p[2] for p in wv), max(p[2] for p in wv)
+        c = (c[0], c[1], 0.5 * (lo + hi))     # the rings crowd at the poles
+        radii = [norm(sub(p, c)) for p in wv]
+        r = 0.5 * (min(radii) + max(radii))
+        vol = signed_volume(wv, wf)
+        check(is_closed_oriented(wf) and vol > 0.0,
+              "eye %s: its three parts close an outward surface" % side)
+        check(max(radii) - min(radii) < 2e-6 and 0.0115 <= r <= 0.0125,
+              "eye %s: a sphere of radius %.2f mm (24 mm eyeball), centre "
+              "(%.1f, %.1f, %.1f) mm" % (side, r * 1e3, c[0] * 1e3,
+                                         c[1] * 1e3, c[2] * 1e3))
+        check(abs(vol / (4.0 / 3.0 * math.pi * r ** 3) - 1.0) < 0.02,
+              "eye %s: volume within 2 %% of the sphere's" % side)
+        pupil = objects.get("eye_%s_pupil" % side, ([], []))[0]
+        check(bool(pupil) and min(p[2] for p in pupil) > c[2] + 0.95 * r,
+              "eye %s: the pupil looks forward (+Z)" % side)
+        eyes[side] = (c, r)
+    if len(eyes) == 2:
+        (cr, _), (cl, _) = eyes["R"], eyes["L"]
+        check(abs(cr[0] + cl[0]) < 1e-6 and abs(cr[1] - cl[1]) < 1e-6
+              and abs(cr[2] - cl[2]) < 1e-6,
+              "eyes: mirror images across x = 0")
+        check(0.056 <= cl[0] - cr[0] <= 0.072,
+              "eyes: interpupillary distance %.1f mm (adults 56-72 mm)"
+              % ((cl[0] - cr[0]) * 1e3))
+    return eyes
+
+
+def check_eyes_in_head(meshes_dir, name, eyes, band=True):
+    """Seen from the front (rays along -Z), each eye shows through its lids
+    (the palpebral fissure) and is covered elsewhere: of the rays through the
+    eyeball's disc, the share that meets the eye before the skin lies in
+    15-60 %; the ray through the pupil's centre and at least 60 % of those
+    through the iris meet the eye; none outside the disc's middle band
+    (|dy| > 9 mm) does (band: head and head_fine; head_coarse's 10 mm cells
+    cannot shape a 10 mm fissure that closely)."""
+    v, f = read_obj_merged(os.path.join(meshes_dir, name + ".obj"))
+    for side, (c, r) in sorted(eyes.items()):
+        near = [(v[a], v[b], v[c2]) for a, b, c2 in f
+                if max(abs(v[k][0] - c[0]) for k in (a, b, c2)) < r + 0.01
+                and max(abs(v[k][1] - c[1]) for k in (a, b, c2)) < r + 0.01]
+        shown = total = iris_shown = iris_total = 0
+        band_shown = 0
+        pupil_shown = False
+        step = 0.001
+        n = int(r / step)
+        for i in range(-n, n + 1):
+            for j in range(-n, n + 1):
+                dx, dy = i * step, j * step
+                rho2 = dx * dx + dy * dy
+                if rho2 >= r * r:
+                    continue
+                z_eye = c[2] + math.sqrt(r * r - rho2)
+                o = (c[0] + dx, c[1] + dy, c[2] - 0.05)
+                t = outermost_hit(near, o, (0.0, 0.0, 1.0))
+                z_skin = -1.0 if t is None else o[2] + t
+                eye_first = z_eye > z_skin
+                total += 1
+                shown += eye_first
+                if rho2 < (0.5 * r) ** 2:
+                    iris_total += 1
+                    iris_shown += eye_first
+                if abs(dy) > 0.009:
+                    band_shown += eye_first
+                if i == 0 and j == 0:
+                    pupil_shown = eye_first
+        share = shown / max(1, total)
+        check(0.15 <= share <= 0.60,
+              "%s: eye %s shows through its lids on %.0f %% of its disc "
+              "from the front (15-60 %%)" % (name, side, 100.0 * share))
+        check(pupil_shown and iris_shown >= 0.6 * iris_total,
+              "%s: eye %s: pupil centre and %.0f %% of the iris uncovered "
+              "(>= 60 %%)" % (name, side, 100.0 * iris_shown
+                              / max(1, iris_total)))
+        if band:
+            check(band_shown == 0, "%s: eye %s covered by the lids above and "
+                  "below the fissure (%d rays through)" % (name, side,
+                                                           band_shown))
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--meshes", default=os.path.join(HERE, "..", "assets",
@@ -961,11 +1080,13 @@ def main():
         check_seams(m)
     if os.path.exists(os.path.join(m, "head.obj")):
         grid = bone_grid(m)
+        eyes = check_eyes(m)
         for name, stride in (("head_coarse", 1), ("head", 1),
                              ("head_fine", 1 if args.full else 5)):
             v, f, regions = check_face(m, name, grid, stride)
             check_glb(m, name, v, f, regions)
             check_landmark_depths(m, name)
+            check_eyes_in_head(m, name, eyes, band=name != "head_coarse")
     print("assets: %d passed, %d failed" % (len(PASSES), len(FAILURES)))
     return 1 if FAILURES else 0
 

@@ -1367,8 +1367,8 @@ def head_tissue_thickness(theta, phi):
                        16.0)
     t += 0.0020 * smoothstep(45.0, 70.0, at) * (1.0 - smoothstep(
         -5.0, 15.0, phi)) * front * smoothstep(-40.0, -25.0, phi)  # masseter
-    for et, ep in EYE_DIRS:                                    # closed lids
-        t += 0.0050 * bump(ang_dist(theta, phi, et, ep), 13.0)
+    for et, ep in EYE_DIRS:          # the socket round the eyes (eye_skin_radius)
+        t += HEAD_SOCKET_FILL * bump(ang_dist(theta, phi, et, ep), 13.0)
     # nose: the smoothing rounds the narrow cartilage ridge off; a little
     # extra tissue keeps the nasal skin >= 3 mm off it
     t += 0.0010 * bump(at, 9.0) * smoothstep(4.0, 10.0, phi) * (
@@ -1410,6 +1410,7 @@ def head_tissue_thickness(theta, phi):
 
 
 TMJ_PAD = 0.005                        # extra tissue over the jaw joint (m)
+HEAD_SOCKET_FILL = 0.0015              # tissue filling the orbit round the eye (m)
 ZYGION_DIR = (73.6, 33.7)              # (theta, phi) deg of the zygion
 NOSTRIL = (4.8, 12.5)                  # (theta, phi) deg of each nostril
 EAR = (101.0, 24.0, 14.0, 21.0, 0.013)  # theta, phi, half widths (deg), m
@@ -1632,6 +1633,158 @@ def build_face(skin, n_theta):
 
 
 
+
+# ----------------------------------------------------------------------------
+# Eyes: eyeballs fixed to the skull, and the lids and sockets of the head skin.
+#
+# Each eye is a sphere of radius EYE_RADIUS (adult axial length about 24 mm)
+# centred at EYE_CENTRE (mirrored in x), looking along +Z.  eyes.obj holds,
+# per eye, three objects that together close the sphere: the pupil (a cap of
+# EYE_PUPIL_DEG half-angle, 4 mm wide), the iris (to EYE_IRIS_DEG, 12 mm
+# wide) and the sclera (the rest); the renderer colours them by name.
+#
+# The head skin over an eye: along a ray from FACE_CENTRE that meets the
+# eyeball, with t_far the distance to its outer surface and delta the angle
+# (deg, on the eyeball) from the lid margin (> 0 outside the palpebral
+# fissure, < 0 inside it), the skin radius is
+#   outside: r = smooth_max(r0, t_far + LID_MARGIN + LID_RISE s(delta / 25)),
+#   inside:  r = r_m + (t_far - FISSURE_DEPTH - r_m) s(-delta / 4),
+# with r0 the skin radius without the eye, r_m the outside value at the
+# margin and s a smoothstep: the lids lie on the eyeball and thicken away
+# from their margins, and inside the fissure the skin folds FISSURE_DEPTH
+# behind the eyeball's surface, so the eye shows there and nowhere else.  The
+# surface is continuous (both branches meet at delta = 0, and far from the
+# eyeball's silhouette r0 wins).  The fissure is an almond on the eyeball:
+# from EYE_CANTHI[0] (medial) to EYE_CANTHI[1] (lateral) degrees of azimuth,
+# upper lid EYE_LIDS[0] and lower lid EYE_LIDS[1] degrees above/below the
+# canthal line at the middle, the lateral canthus EYE_CANTHAL_TILT higher.
+# ----------------------------------------------------------------------------
+EYE_CENTRE = (0.032, 0.031, 0.072)
+EYE_RADIUS = 0.012
+EYE_PUPIL_DEG = 9.6            # asin(2 / 12): a 4 mm pupil
+EYE_IRIS_DEG = 30.0            # asin(6 / 12): a 12 mm iris
+EYE_CANTHI = (-55.0, 78.0)     # azimuth on the eyeball, medial / lateral
+EYE_LIDS = (17.0, 23.0)        # upper lid above, lower lid below the canthi
+EYE_CANTHAL_TILT = 2.0         # lateral canthus this much higher (deg)
+LID_MARGIN = 0.0006            # lid thickness over the eyeball at the margin
+LID_RISE = 0.0012              # ... and this much more 25 deg away from it
+FISSURE_DEPTH = 0.0025         # skin inside the fissure, behind the eyeball
+EYE_RINGS = (2, 4, 14)         # latitude segments: pupil, iris, sclera
+EYE_SEGMENTS = 32              # longitude segments
+
+
+def eye_centres():
+    """(side sign, centre) of the right (-X) and the left (+X) eye."""
+    return [(sx, (sx * EYE_CENTRE[0], EYE_CENTRE[1], EYE_CENTRE[2]))
+            for sx in (-1.0, 1.0)]
+
+
+def eye_point(centre, gamma, psi):
+    """Point of the eyeball at polar angle gamma from the gaze (+Z) and
+    azimuth psi about it (degrees)."""
+    g, p = math.radians(gamma), math.radians(psi)
+    return add(centre, mul((math.sin(g) * math.cos(p), math.sin(g)
+                            * math.sin(p), math.cos(g)), EYE_RADIUS))
+
+
+def eye_part(centre, g0, g1, rings):
+    """The zone of the eyeball between polar angles g0 < g1 (deg), wound
+    counter-clockwise seen from outside; a cap at either pole closes on it."""
+    mesh = Mesh()
+    pole0, pole1 = g0 <= 0.0, g1 >= 180.0
+    index = {}
+    for k in range(rings + 1):
+        gamma = g0 + (g1 - g0) * k / rings
+        if (k == 0 and pole0) or (k == rings and pole1):
+            index[(k, 0)] = mesh.add_vertex(eye_point(centre, gamma, 0.0))
+            continue
+        for m in range(EYE_SEGMENTS):
+            index[(k, m)] = mesh.add_vertex(eye_point(
+                centre, gamma, 360.0 * m / EYE_SEGMENTS))
+
+    def vid(k, m):
+        if (k == 0 and pole0) or (k == rings and pole1):
+            return index[(k, 0)]
+        return index[(k, m % EYE_SEGMENTS)]
+    for k in range(rings):
+        for m in range(EYE_SEGMENTS):
+            a, b = vid(k, m), vid(k, m + 1)
+            c, d = vid(k + 1, m + 1), vid(k + 1, m)
+            # gamma grows outward from the gaze axis and psi counter-clockwise
+            # seen from the front, so (a, d, c) is counter-clockwise outside
+            if a != b:
+                mesh.f.append((a, d, b))
+            if c != d:
+                mesh.f.append((b, d, c))
+    return mesh
+
+
+def build_eyes():
+    """[(object name, mesh)]: per eye (R = -X first) pupil, iris, sclera."""
+    objects = []
+    for sx, c in eye_centres():
+        side = "R" if sx < 0 else "L"
+        objects.append(("eye_%s_pupil" % side,
+                        eye_part(c, 0.0, EYE_PUPIL_DEG, EYE_RINGS[0])))
+        objects.append(("eye_%s_iris" % side,
+                        eye_part(c, EYE_PUPIL_DEG, EYE_IRIS_DEG,
+                                 EYE_RINGS[1])))
+        objects.append(("eye_%s_sclera" % side,
+                        eye_part(c, EYE_IRIS_DEG, 180.0, EYE_RINGS[2])))
+    return objects
+
+
+def ray_sphere_far(o, d, c, radius):
+    """Far intersection parameter of the ray o + t d (|d| = 1) with a sphere,
+    or None when it misses."""
+    q = sub(o, c)
+    b = dot(q, d)
+    disc = b * b - (dot(q, q) - radius * radius)
+    if disc < 0.0:
+        return None
+    return -b + math.sqrt(disc)
+
+
+def fissure_delta(sx, local):
+    """Angle (deg) on the eyeball from the lid margin of the point `local`
+    (relative to the eye centre): < 0 inside the palpebral fissure."""
+    alpha = math.degrees(math.atan2(sx * local[0], local[2]))  # + lateral
+    beta = math.degrees(math.asin(max(-1.0, min(1.0, local[1] / EYE_RADIUS))))
+    lo, hi = EYE_CANTHI
+    half = 0.5 * (hi - lo)
+    s = (alpha - 0.5 * (hi + lo)) / half
+    canthal = EYE_CANTHAL_TILT * 0.5 * (1.0 + s)
+    if abs(s) >= 1.0:
+        return max((abs(s) - 1.0) * half, abs(beta - canthal) * 0.5)
+    up = canthal + EYE_LIDS[0] * (1.0 - s * s) ** 0.6
+    low = canthal - EYE_LIDS[1] * (1.0 - s * s) ** 0.8
+    if low < beta < up:
+        return -min(beta - low, up - beta, (1.0 - abs(s)) * half)
+    return max(low - beta, beta - up)
+
+
+def eye_skin_radius(theta, phi, r0):
+    """The head skin's radius along (theta, phi) with the eyes' lids and
+    fissures (see the section comment); r0 where no ray meets an eye."""
+    d = ray_dir(theta, phi)
+    r = r0
+    for sx, c in eye_centres():
+        t_far = ray_sphere_far(FACE_CENTRE, d, c, EYE_RADIUS)
+        if t_far is None:
+            continue
+        local = sub(add(FACE_CENTRE, mul(d, t_far)), c)
+        delta = fissure_delta(sx, local)
+        lid = t_far + LID_MARGIN + LID_RISE * smoothstep(0.0, 25.0,
+                                                         max(delta, 0.0))
+        outside = smooth_max(r0, lid, 0.002)
+        if delta >= 0.0:
+            r = outside
+        else:
+            r = outside + (t_far - FISSURE_DEPTH - outside) * smoothstep(
+                0.0, 4.0, -delta)
+    return r
+
+
 def build_head(skin, n_theta):
     """The closed head's skin: the front sheet's (theta, phi) grid (n_theta
     odd columns over |theta| <= FACE_THETA; rows chosen to keep the cells
@@ -1662,7 +1815,7 @@ def build_head(skin, n_theta):
         return face_phi(theta, j - n_neck, n_phi, j_slit)
 
     def add_point(theta, phi, region, dy=0.0):
-        r = skin.sample(theta, phi)
+        r = eye_skin_radius(theta, phi, skin.sample(theta, phi))
         p = add(FACE_CENTRE, mul(ray_dir(theta, phi), r))
         sheet.v.append((p[0], p[1] + dy, p[2]))
         sheet.region.append(region)
@@ -1856,6 +2009,11 @@ def write_face(out, name, sheet, header):
 def write_heads(out, bones, resolutions):
     """The closed heads: head_coarse, head, head_fine (the faces' columns
     and rows at the front, continued round the head)."""
+    write_text(os.path.join(out, "eyes.obj"), obj_text(
+        build_eyes(), ["jawsim eyeballs, fixed to the skull: per eye (R = -X, "
+                       "L = +X) pupil, iris and sclera, which together close "
+                       "a sphere of radius %.1f mm" % (EYE_RADIUS * 1000.0)]
+        + FRAME_NOTE))
     env = head_envelope([as_float_mesh(b) for b in bones])
     skin = skin_radius_grid(env, head_tissue_thickness)
     for name, n_theta in resolutions:

@@ -33,7 +33,37 @@ RigidPart merged_part(const std::string& name, ExportGroup group,
   return part;
 }
 
+// Linear RGB close to the renderer's eye colours (FaceColours).
+constexpr std::array<float, 4> kScleraRgba{0.93f, 0.91f, 0.87f, 1.0f};
+constexpr std::array<float, 4> kIrisRgba{0.33f, 0.22f, 0.13f, 1.0f};
+constexpr std::array<float, 4> kPupilRgba{0.03f, 0.03f, 0.03f, 1.0f};
+
+void add_eye_parts(const Scene& scene, std::vector<RigidPart>& parts) {
+  for (const TriangleMesh& m : scene.eyes) {
+    const std::string name = is_eye_part(m.name) ? m.name : "eye_" + m.name;
+    parts.push_back(eye_part(name, m.vertices, m.triangles));
+  }
+}
+
 }  // namespace
+
+bool is_eye_part(const std::string& part_name) {
+  return part_name.find("eye") != std::string::npos;
+}
+
+RigidPart eye_part(const std::string& name, std::vector<Vec3> p_B,
+                   std::vector<std::array<int, 3>> triangles) {
+  RigidPart part;
+  part.name = name;
+  part.group = ExportGroup::kEyes;
+  part.rgba = name.find("pupil") != std::string::npos  ? kPupilRgba
+              : name.find("iris") != std::string::npos ? kIrisRgba
+                                                       : kScleraRgba;
+  part.roughness = 0.15f;
+  part.p_B = std::move(p_B);
+  part.triangles = std::move(triangles);
+  return part;
+}
 
 std::vector<RigidPart> rig_parts(const Scene& scene) {
   std::vector<RigidPart> parts;
@@ -56,6 +86,7 @@ std::vector<RigidPart> rig_parts(const Scene& scene) {
       parts.push_back(merged_part(
           name, name == std::string("mandible") ? ExportGroup::kBones : ExportGroup::kTeeth,
           *pieces, X_SM0));
+  add_eye_parts(scene, parts);
   return parts;
 }
 

@@ -11,6 +11,7 @@ const char* export_group_name(ExportGroup group) {
     case ExportGroup::kSkin: return "skin";
     case ExportGroup::kBones: return "bones";
     case ExportGroup::kTeeth: return "teeth";
+    case ExportGroup::kEyes: return "eyes";
     case ExportGroup::kOther: break;
   }
   return "other";

@@ -108,10 +108,10 @@ class GltfBuilder {
 };
 
 int add_material(json& materials, const std::string& name, const std::array<float, 4>& rgba,
-                 bool double_sided) {
+                 bool double_sided, float roughness = 0.7f) {
   json m = {{"name", name},
             {"pbrMetallicRoughness",
-             {{"baseColorFactor", rgba}, {"metallicFactor", 0.0}, {"roughnessFactor", 0.7}}}};
+             {{"baseColorFactor", rgba}, {"metallicFactor", 0.0}, {"roughnessFactor", roughness}}}};
   if (double_sided) m["doubleSided"] = true;
   if (rgba[3] < 1.0f) m["alphaMode"] = "BLEND";
   materials.push_back(m);
@@ -249,7 +249,7 @@ std::vector<std::uint8_t> write_glb(const ExportScene& scene) {
                   {{"POSITION", b.add_floats(x.data(), n, "VEC3", 3, kArrayBuffer)},
                    {"NORMAL", b.add_floats(nrm.data(), n, "VEC3", 3, kArrayBuffer)}}},
                  {"indices", b.add_indices(p.triangles)},
-                 {"material", add_material(materials, p.name, p.rgba, false)},
+                 {"material", add_material(materials, p.name, p.rgba, false, p.roughness)},
                  {"mode", kTriangles}};
     meshes.push_back({{"name", p.name}, {"primitives", json::array({prim})}});
     nodes.push_back({{"name", p.name},

@@ -264,11 +264,13 @@ ExportScene read_run_folder(const fs::path& dir) {
           (dir / kBodiesCsv).string(), "",
           std::to_string(t_s.size()) + " frames, trace.csv has " + std::to_string(s.t_s.size()));
     for (const ObjObject& o : obj) {
-      RigidPart p;
+      RigidPart p = is_eye_part(o.name) ? eye_part(o.name, {}, {}) : RigidPart{};
       p.name = o.name;
-      p.group =
-          o.name.find("teeth") != std::string::npos ? ExportGroup::kTeeth : ExportGroup::kBones;
-      if (p.group == ExportGroup::kTeeth) p.rgba = {0.97f, 0.96f, 0.90f, 1.0f};
+      if (!is_eye_part(o.name)) {
+        p.group =
+            o.name.find("teeth") != std::string::npos ? ExportGroup::kTeeth : ExportGroup::kBones;
+        if (p.group == ExportGroup::kTeeth) p.rgba = {0.97f, 0.96f, 0.90f, 1.0f};
+      }
       p.p_B = o.v;
       p.triangles = o.f;
       const std::vector<Iso3>& X = rig_part_body(o.name) == BodyId::kMandible ? X_WM : X_WS;

@@ -13,6 +13,12 @@
 
 namespace jawsim::render {
 
+Eigen::Vector3f eye_colour(const std::string& object_name, const FaceColours& colours) {
+  if (object_name.find("pupil") != std::string::npos) return colours.pupil;
+  if (object_name.find("iris") != std::string::npos) return colours.iris;
+  return colours.sclera;
+}
+
 FaceSkinGeometry skin_geometry(const FaceSkin& skin) {
   FaceSkinGeometry g;
   g.rest_x_W = skin.initial.x_W;
@@ -146,6 +152,7 @@ struct FaceRenderer::Impl {
   void colour_skin();
   void add_bones(const std::vector<TriangleMesh>& meshes, const Eigen::Vector3f& rgb,
                  const Iso3& X_WM);
+  void add_eyes();
   void add_inner_layer(const Iso3& X_WM);
   void add_skin(const Eigen::VectorXd& x_W);
 };
@@ -181,6 +188,15 @@ void FaceRenderer::Impl::add_bones(const std::vector<TriangleMesh>& meshes,
     DrawMesh d = mesh_view(m.vertices, m.triangles);
     d.colour << rgb, 1.0f;
     d.X_WM = X_WM;
+    draw_list.push_back(d);
+  }
+}
+
+void FaceRenderer::Impl::add_eyes() {
+  for (const TriangleMesh& m : bones.eyes) {
+    DrawMesh d = mesh_view(m.vertices, m.triangles);
+    d.colour << eye_colour(m.name, opt.colours), 1.0f;
+    d.glossy = true;
     draw_list.push_back(d);
   }
 }
@@ -244,6 +260,7 @@ Image FaceRenderer::render(const Eigen::VectorXd& x_W, const Iso3& X_WM) {
   if (d.opt.show_mandible) d.add_bones(d.bones.mandible, d.opt.colours.bone, X_WM);
   if (d.opt.show_teeth) d.add_bones(d.bones.lower_teeth, d.opt.colours.teeth, X_WM);
   if (d.opt.show_tongue) d.add_bones(d.tongue, d.opt.colours.tongue, X_WM);
+  if (d.opt.show_eyes) d.add_eyes();
   d.add_inner_layer(X_WM);
   d.add_skin(x_W);
   return d.backend->render(d.draw_list, d.camera, d.opt.width, d.opt.height);

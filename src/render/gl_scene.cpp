@@ -27,6 +27,10 @@ namespace {
 // the blue and green on the longer path): + (d_wrap - d) (0.30, 0.08, 0.05) base; its
 // sheen is weaker and broader (0.05 max(n.h, 0)^16). A back face of the skin is the
 // inside of the mouth: dark red, darker the more it faces away from the eye.
+// Glossy meshes (u_shaded 3, the eyes) are wet: the plain diffuse term and a small,
+// bright Blinn-Phong highlight of each light, 0.9 max(n.h_key, 0)^90 +
+// 0.3 max(n.h_fill, 0)^90 (exponent 90: the highlight is about 7 deg of the eyeball
+// across, 1.5 mm on a 12 mm eye), the catch light that makes an eye look alive.
 constexpr const char* kVertexShader = R"(#version 330 core
 layout(location = 0) in vec3 a_p_M;
 layout(location = 1) in vec3 a_n_M;
@@ -69,7 +73,12 @@ void main() {
   float fill = max(dot(n, kFill), 0.0);
   float spec = key > 0.0 ? pow(max(dot(n, normalize(kKey + v)), 0.0), 40.0) : 0.0;
   vec3 c;
-  if (u_shaded == 2) {
+  if (u_shaded == 3) {
+    float fill_on = fill > 0.0 ? 1.0 : 0.0;
+    float glint = (key > 0.0 ? 0.9 * pow(max(dot(n, normalize(kKey + v)), 0.0), 90.0) : 0.0) +
+                  0.3 * fill_on * pow(max(dot(n, normalize(kFill + v)), 0.0), 90.0);
+    c = v_rgba.rgb * (0.24 + 0.68 * key + 0.22 * fill) + vec3(glint);
+  } else if (u_shaded == 2) {
     const float a = 0.45;
     float key_w = max((dot(n, kKey) + a) / (1.0 + a), 0.0);
     float fill_w = max((dot(n, kFill) + a) / (1.0 + a), 0.0);
@@ -373,7 +382,7 @@ void GlScene::Impl::draw_slot(const DrawMesh& m, const Iso3& X_CW, const Slot& s
   const Eigen::Matrix4f X_CM = (X_CW * m.X_WM).matrix().cast<float>();
   glUniformMatrix4fv(u_X_CM, 1, GL_FALSE, X_CM.data());  // Eigen is column-major, like GL
   const bool lit = m.shaded && m.style != MeshStyle::kWireframe;
-  glUniform1i(u_shaded, lit ? (m.skin ? 2 : 1) : 0);
+  glUniform1i(u_shaded, lit ? (m.skin ? 2 : m.glossy ? 3 : 1) : 0);
   glBindVertexArray(s.vao);
   const GLenum mode = m.style == MeshStyle::kWireframe ? GL_LINES : GL_TRIANGLES;
   glDrawElements(mode, static_cast<GLsizei>(s.indices.size()), GL_UNSIGNED_INT, nullptr);

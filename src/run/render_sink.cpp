@@ -75,6 +75,7 @@ Vec3 blend_pivot_S(const Scene& scene) {
 
 render::FaceBones face_bones(const Scene& scene) {
   render::FaceBones bones;
+  bones.eyes = scene.eyes;  // fixed in the skull, like the upper teeth
   if (!scene.jaw || !scene.jaw->geometry) return bones;
   const JawGeometry& g = *scene.jaw->geometry;
   const Iso3 X_SM0 = scene.jaw->initial_mandible_pose();

@@ -59,6 +59,7 @@ FaceSkinParams read_params(const JsonReader& r, const Vec3& gravity) {
         "blend path", {{"arc", BlendPath::kArc}, {"chord", BlendPath::kChord}});
   }
   p.corner_radius_m = r.number("corner_radius_m", p.corner_radius_m, Range::kNonNegative);
+
   p.lip_seal_ks = r.number("lip_seal_ks", p.lip_seal_ks, Range::kNonNegative);
   p.lip_seal_max_gap_m = r.number("lip_seal_max_gap_m", p.lip_seal_max_gap_m, Range::kPositive);
   p.node_damping = r.number("node_damping", p.node_damping, Range::kNonNegative);
@@ -68,12 +69,35 @@ FaceSkinParams read_params(const JsonReader& r, const Vec3& gravity) {
 
 }  // namespace
 
-FaceSkin read_face(const JsonReader& r, const fs::path& scene_dir, const Vec3& gravity) {
-  r.expect_object({"mesh", "regions", "regions_file", "parting_plane", "weld_tolerance_m",
-                   "thickness_m", "density_kg_m3", "edge_ks", "edge_kd", "bend_ks", "bend_kd",
-                   "anchor_ks", "anchor_kd", "blend_width_m", "blend_path", "corner_radius_m",
-                   "lip_seal_ks", "lip_seal_max_gap_m", "node_damping"});
+FaceSkin read_face(const JsonReader& r, const fs::path& scene_dir, const Vec3& gravity,
+                   std::vector<TriangleMesh>& eyes) {
+  r.expect_object({"mesh",
+                   "regions",
+                   "regions_file",
+                   "parting_plane",
+                   "weld_tolerance_m",
+                   "thickness_m",
+                   "density_kg_m3",
+                   "edge_ks",
+                   "edge_kd",
+                   "bend_ks",
+                   "bend_kd",
+                   "anchor_ks",
+                   "anchor_kd",
+                   "blend_width_m",
+                   "blend_path",
+                   "corner_radius_m",
+                   "lip_seal_ks",
+                   "lip_seal_max_gap_m",
+                   "node_damping",
+                   "eyes"});
   const FaceMeshSource src = read_source(r, scene_dir);
+  eyes.clear();
+  if (r.has("eyes")) {
+    // Eyeballs ride the skull: any mesh file, every object kept (named pupil, iris or
+    // sclera for the renderer's colours).
+    eyes = load_mesh_objects(resolve(r, "eyes", scene_dir, {}), r.file(), r.child_path("eyes"));
+  }
   const FaceSkinParams params = read_params(r, gravity);
   const std::string where = r.has("mesh") ? r.child_path("mesh") : r.path();
   return build_face_skin(load_face_mesh(src, r.file(), where), params);

@@ -256,7 +256,8 @@ void read_skin(const JsonReader& r, Scene& scene, SkinModel& model, const Vec3& 
     read_grid_lattice(r.at("grid"), scene.initial, model);
   } else {
     const fs::path scene_dir = fs::path(scene.file).parent_path();
-    auto face = std::make_shared<FaceSkin>(read_face(r.at("face"), scene_dir, gravity));
+    auto face =
+        std::make_shared<FaceSkin>(read_face(r.at("face"), scene_dir, gravity, scene.eyes));
     scene.initial = face->initial;
     model = face->model;
     scene.face = std::move(face);

@@ -26,8 +26,18 @@ inline constexpr const char* kBodiesCsvHeader = "t,body,x_m,y_m,z_m,qw,qx,qy,qz\
 /// The jaw rig's meshes as exported parts, vertices at X_WB = identity (the mandible
 /// and lower teeth moved to the rig's initial pose X_SM(0), as the renderer does), no
 /// poses yet: skull and upper_teeth ride the skull, mandible and lower_teeth the
-/// mandible. Empty for a scene without jaw meshes.
+/// mandible; then each object of the scene's eyes (eye_part), riding the skull (only with
+/// the jaw rig, whose skull is their frame). Empty for a scene without jaw meshes.
 std::vector<RigidPart> rig_parts(const Scene& scene);
+
+/// An eye part (an object of `skin.face.eyes`, fixed in the skull) as exported: group
+/// eyes, colour by name as the renderer's (pupil, iris, else sclera), roughness 0.15
+/// (a wet surface that catches the viewer's light).
+RigidPart eye_part(const std::string& name, std::vector<Vec3> p_B,
+                   std::vector<std::array<int, 3>> triangles);
+
+/// Whether a rig part's name is an eye part's (it contains "eye").
+bool is_eye_part(const std::string& part_name);
 
 /// The body ("skull" or "mandible") a rig part rides, from its name.
 BodyId rig_part_body(const std::string& part_name);

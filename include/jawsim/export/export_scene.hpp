@@ -20,7 +20,7 @@
 namespace jawsim {
 
 /// The viewer's toggles act on groups: a part belongs to one.
-enum class ExportGroup { kSkin, kBones, kTeeth, kOther };
+enum class ExportGroup { kSkin, kBones, kTeeth, kEyes, kOther };
 const char* export_group_name(ExportGroup group);
 
 /// A mesh whose vertices move per frame (the outer skin layer).
@@ -41,6 +41,8 @@ struct RigidPart {
   std::string name;
   ExportGroup group = ExportGroup::kBones;
   std::array<float, 4> rgba{0.85f, 0.82f, 0.72f, 1.0f};
+  /// glTF metallic-roughness roughness, [0, 1]: 0.7 for bone, lower for wet parts (eyes).
+  float roughness = 0.7f;
   std::vector<Vec3> p_B;  ///< vertices in the body frame, m
   std::vector<std::array<int, 3>> triangles;
   /// X_WB per frame; empty: the part does not move (identity throughout).

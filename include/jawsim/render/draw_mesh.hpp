@@ -41,6 +41,9 @@ struct DrawMesh {
   /// the terminator, a soft sheen, and back faces (the inside of the skin, seen through
   /// the open mouth) as a dark mouth cavity instead of lit. Only for shaded meshes.
   bool skin = false;
+  /// A wet surface (the eyes): a small, bright highlight of the key and the fill light
+  /// on top of the plain diffuse term (gl_scene.cpp). Only for shaded, non-skin meshes.
+  bool glossy = false;
 };
 
 /// View of a vertex list (Vec3 is 3 packed doubles) and its triangles.

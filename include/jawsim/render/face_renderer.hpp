@@ -45,6 +45,7 @@
 #include <array>
 #include <filesystem>
 #include <memory>
+#include <string>
 #include <vector>
 
 namespace jawsim::render {
@@ -56,6 +57,9 @@ struct FaceBones {
   std::vector<TriangleMesh> upper_teeth;  ///< fixed in the skull
   std::vector<TriangleMesh> mandible;     ///< moves with X_WM
   std::vector<TriangleMesh> lower_teeth;  ///< moves with X_WM
+  /// Eyeballs, fixed in the skull; coloured by object name (eye_colour) and drawn glossy
+  /// (a wet cornea: a small bright highlight of each light).
+  std::vector<TriangleMesh> eyes;
 };
 
 /// The outer skin layer at rest and, optionally, the inner layer.
@@ -81,7 +85,14 @@ struct FaceColours {
   Eigen::Vector3f bone = Eigen::Vector3f(0.74f, 0.71f, 0.64f);
   Eigen::Vector3f inner = Eigen::Vector3f(0.62f, 0.24f, 0.26f);  ///< inner layer (muscle)
   Eigen::Vector3f tongue = Eigen::Vector3f(0.70f, 0.33f, 0.35f);
+  Eigen::Vector3f sclera = Eigen::Vector3f(0.93f, 0.91f, 0.87f);
+  Eigen::Vector3f iris = Eigen::Vector3f(0.33f, 0.22f, 0.13f);  ///< brown
+  Eigen::Vector3f pupil = Eigen::Vector3f(0.03f, 0.03f, 0.03f);
 };
+
+/// An eye mesh's colour from its object name: "pupil" or "iris" in it picks that colour,
+/// anything else is sclera.
+Eigen::Vector3f eye_colour(const std::string& object_name, const FaceColours& colours);
 
 struct FaceRenderOptions {
   int width = 480;  ///< px
@@ -93,6 +104,7 @@ struct FaceRenderOptions {
   bool show_mandible = true;
   bool show_teeth = true;
   bool show_tongue = true;  ///< a simple tongue on the mandible (face_renderer.cpp)
+  bool show_eyes = true;    ///< FaceBones::eyes
   /// The inner layer (needs FaceSkinGeometry::inner_W), as a wireframe, only when the
   /// skin is not opaque (an opaque skin hides it anyway).
   bool show_inner_layer = false;

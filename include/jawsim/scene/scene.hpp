@@ -10,6 +10,7 @@
 #include "jawsim/lattice/integrator.hpp"
 #include "jawsim/lattice/skin_model.hpp"
 #include "jawsim/lattice/skin_state.hpp"
+#include "jawsim/mesh/triangle_mesh.hpp"
 #include "jawsim/rig/jaw_rig_spec.hpp"
 
 #include <filesystem>
@@ -75,6 +76,11 @@ struct Scene {
   std::vector<std::string> warnings;
   /// The two-layer face when the skin is `skin.face` (skin then points at face->model).
   std::shared_ptr<const FaceSkin> face;
+  /// Eyeballs fixed to the skull (`skin.face.eyes`), head frame, one mesh per object of
+  /// the file (the bundled eyes.obj: pupil, iris and sclera of each eye); empty: none.
+  /// Drawn and exported, not simulated (the skull does not move the skin's anchors
+  /// differently for them).
+  std::vector<TriangleMesh> eyes;
   OutputConfig output;
 
   /// False for a rig-only scene (no "skin"): nothing to integrate but the bodies.
