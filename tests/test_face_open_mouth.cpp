@@ -20,10 +20,12 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <string>
 #include <unordered_map>
+#include <vector>
 
 namespace jawsim {
 namespace {
@@ -213,6 +215,7 @@ struct OpenMouth {
   Vec3 p_max_strain_W = Vec3::Zero();                 // middle of the most strained edge
   std::array<int, 2> worst_edge{0, 0};                // its nodes
   int inverted = 0;                                   // triangles turned over
+  std::vector<Vec3> inverted_at_W;                    // their rest centroids (the first 8)
   double upper_face_motion_m = 0.0;                   // largest motion of a node above the eyes
   // The mouth corners (the two nodes nearest a corner, one per side), at rest and open.
   std::array<Vec3, 2> corner0_W{Vec3::Zero(), Vec3::Zero()}, corner_W{Vec3::Zero(), Vec3::Zero()};
@@ -257,7 +260,10 @@ void measure_skin(const FaceSkin& face, const SkinState& s, const Iso3& X_WM, Op
         (face.mandible_weight[t[0]] + face.mandible_weight[t[1]] + face.mandible_weight[t[2]]) /
         3.0;
     const Vec3 expected = blend_pose(X_WM, w, Vec3::Zero()).linear() * normal(s0);
-    o.inverted += normal(s).dot(expected) <= 0.0;
+    const bool turned = normal(s).dot(expected) <= 0.0;
+    o.inverted += turned;
+    if (turned && o.inverted_at_W.size() < 8)
+      o.inverted_at_W.push_back((s0.x(t[0]) + s0.x(t[1]) + s0.x(t[2])) / 3.0);
   }
   // Above the eyes: above the brows' lower edge, y > 4.5 cm (the eyes sit at y = 3 cm).
   for (int i = 0; i < s.node_count(); ++i) {
@@ -277,7 +283,8 @@ void measure_skin(const FaceSkin& face, const SkinState& s, const Iso3& X_WM, Op
 // as given.
 // corner_radius_m < 0: the scene's own value; mesh empty: the scene's face mesh, else a
 // path relative to the scene file.
-OpenMouth open_mouth(BlendPath path, double corner_radius_m = -1.0, const std::string& mesh = "") {
+OpenMouth open_mouth(BlendPath path, double corner_radius_m = -1.0, const std::string& mesh = "",
+                     const json& face_keys = json::object()) {
   const std::string eat = kAssets + "/scenes/eat.json";
   json j = load_json(eat);
   j["duration_s"] = 0.7;
@@ -300,6 +307,11 @@ OpenMouth open_mouth(BlendPath path, double corner_radius_m = -1.0, const std::s
                        {"anchor_motion_m", 1e-6}}}};
   if (corner_radius_m >= 0.0) j["skin"]["face"]["corner_radius_m"] = corner_radius_m;
   if (!mesh.empty()) j["skin"]["face"]["mesh"] = mesh;
+  for (const auto& [key, value] : face_keys.items()) j["skin"]["face"][key] = value;
+  if (const char* extra = std::getenv("JAWSIM_OPEN_MOUTH_FACE_KEYS")) {  // experiments
+    const json keys = json::parse(extra);
+    for (const auto& [key, value] : keys.items()) j["skin"]["face"][key] = value;
+  }
   const Scene scene = parse_scene(j.dump(), eat);
   Recorder rec;
   const auto t0 = std::chrono::steady_clock::now();
@@ -351,6 +363,9 @@ OpenMouth open_mouth(BlendPath path, double corner_radius_m = -1.0, const std::s
       100 * o.share_above_50, o.inverted, o.upper_face_motion_m * 1e3, o.corner0_W[1].x() * 1e3,
       o.corner0_W[1].y() * 1e3, o.corner0_W[1].z() * 1e3, o.corner_W[1].x() * 1e3,
       o.corner_W[1].y() * 1e3, o.corner_W[1].z() * 1e3);
+  for (const Vec3& p : o.inverted_at_W)
+    std::printf("  inverted triangle at rest (%.1f, %.1f, %.1f) mm\n", p.x() * 1e3, p.y() * 1e3,
+                p.z() * 1e3);
   for (int n : o.worst_edge) {
     std::printf(
         "  most strained edge: node %d, w %.3f, corner distance %.1f mm, (%.1f, %.1f, %.1f) -> "
@@ -426,6 +441,27 @@ TEST(FaceOpenMouth, AtFullGapeTheMouthCornersStretchLessThanAWedge) {
     EXPECT_LT(std::abs(o.corner_W[k].x()), std::abs(o.corner0_W[k].x()) - 1e-3) << "side " << k;
     EXPECT_LT(o.corner_W[k].y(), o.corner0_W[k].y() - 5e-3) << "side " << k;
   }
+}
+
+// blend_field "harmonic" (face_skin.hpp) on eat.json's gape: the mandible weight solved
+// as a harmonic field between the skull-held face (pinned to 0 beyond 45 mm from the
+// parting line), the slit's corner ramp (corner_radius_m 0.05) and no lower pin (every
+// lower-face node is within 0.1 m of the parting line), so the jaw's travel spreads over
+// the whole lower face. Measured: largest edge strain 0.80 (band field 1.50), 1.57 % of
+// the edges above 0.3 (8.1 %), 0.21 % above 0.5, the upper face 0.84 mm, nothing through
+// teeth or bone; but 18 triangles turn over under the lower lip (the lip, at w 0.75,
+// rolls against the chin), which is why eat.json keeps the band (README).
+TEST(FaceOpenMouth, TheHarmonicFieldSpreadsTheStretchOverTheLowerFace) {
+  const OpenMouth o = open_mouth(
+      BlendPath::kArc, 0.05, "",
+      {{"blend_field", "harmonic"}, {"harmonic_upper_m", 0.045}, {"harmonic_lower_m", 0.1}});
+  EXPECT_GT(o.opening_rad, 37.0 * M_PI / 180.0);
+  EXPECT_LT(o.max_strain, 0.9);
+  EXPECT_LT(o.share_above_30, 0.02);
+  EXPECT_LT(o.upper_face_motion_m, 1e-3);
+  EXPECT_EQ(o.through_upper_teeth + o.through_lower_teeth + o.through_mandible + o.through_skull,
+            0);
+  EXPECT_EQ(o.nodes_in_teeth, 0);
 }
 
 // The same check can fail: without the corner region (corner_radius_m 0, the model

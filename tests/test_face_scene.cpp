@@ -123,6 +123,28 @@ TEST(FaceScene, EyesLoadAsSkullFixedObjectsAndBadPathsAreRefused) {
   }
 }
 
+// skin.face.blend_field names one of two fields; harmonic_*_m are positive distances.
+TEST(FaceScene, AnUnknownBlendFieldOrANonPositiveHarmonicDistanceIsRefused) {
+  json j = kinematic_face(0.0, 0.0, 0.1);
+  j["skin"]["face"]["blend_field"] = "laplace";
+  try {
+    parse_scene(j.dump(), "s.json");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "s.json: skin.face.blend_field: unknown blend field 'laplace' (expected band or "
+              "harmonic)");
+  }
+  j["skin"]["face"]["blend_field"] = "harmonic";
+  j["skin"]["face"]["harmonic_lower_m"] = 0.0;
+  try {
+    parse_scene(j.dump(), "s.json");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "s.json: skin.face.harmonic_lower_m: must be > 0, got 0");
+  }
+}
+
 TEST(FaceScene, StaticJawWithoutGravityKeepsTheRestShape) {
   const Scene scene = parse_scene(kinematic_face(0.0, 0.0, 0.5).dump(), "static.json");
   Recorder rec;

@@ -8,7 +8,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <map>
+#include <vector>
 
 namespace jawsim {
 namespace {
@@ -110,6 +112,85 @@ TEST(FaceSkin, CornerRegionDrawsWeightsTowardAHalfNearTheMouthCorners) {
   EXPECT_EQ(corners, 2);
   EXPECT_DOUBLE_EQ(corner_blend(0.9, 0.0, 0.0), 0.9);  // R = 0: off
   EXPECT_DOUBLE_EQ(corner_blend(1.0, 0.005, 0.01), 0.75);
+}
+
+// blend_field harmonic: w is pinned to 0 on upper-face nodes farther than
+// harmonic_upper_m from the parting line, to 1 on lower-face nodes farther than
+// harmonic_lower_m, to the corner ramp on the slit's boundary nodes; every other node
+// satisfies the discrete Laplace equation sum_j (w_j - w_i) / l_ij = 0 (a clamp to
+// [0, 1] would break it: a harmonic function keeps within its boundary values anyway).
+TEST(FaceSkin, HarmonicWeightsArePinnedWhereAskedAndHarmonicElsewhere) {
+  const SurfaceMesh mesh = test_face();
+  FaceSkinParams p;
+  p.blend_field = BlendField::kHarmonic;
+  p.harmonic_upper_m = 0.02;
+  p.harmonic_lower_m = 0.015;
+  p.corner_radius_m = 0.03;
+  const FaceSkin skin = build_face_skin(mesh, p);
+  std::map<std::pair<int, int>, int> uses;
+  for (const auto& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k) ++uses[std::minmax(t[k], t[(k + 1) % 3])];
+  std::vector<char> slit(mesh.vertex_count(), 0);
+  for (const auto& [e, n] : uses)
+    if (n == 1 && skin.corner_distance_m[e.first] < p.corner_radius_m &&
+        skin.corner_distance_m[e.second] < p.corner_radius_m)
+      slit[e.first] = slit[e.second] = 1;
+  std::vector<std::vector<std::pair<int, double>>> adj(mesh.vertex_count());
+  for (const auto& [a, b] : mesh_edges(mesh)) {
+    const double len = (mesh.vertices_W[a] - mesh.vertices_W[b]).norm();
+    adj[a].emplace_back(b, len);
+    adj[b].emplace_back(a, len);
+  }
+  int pinned0 = 0, pinned1 = 0, on_slit = 0, free = 0;
+  double worst_residual = 0.0;
+  for (int i = 0; i < mesh.vertex_count(); ++i) {
+    const double w = skin.mandible_weight[i];
+    const bool lower = mesh.region[i] == FaceRegion::kLower;
+    const double d = skin.parting_distance_m[i];
+    ASSERT_GE(w, 0.0);
+    ASSERT_LE(w, 1.0);
+    if (slit[i]) {
+      const double band = mandible_blend((lower ? 1.0 : -1.0) * d, p.blend_width_m);
+      EXPECT_NEAR(w, corner_blend(band, skin.corner_distance_m[i], p.corner_radius_m), 1e-12);
+      ++on_slit;
+    } else if (!lower && d > p.harmonic_upper_m) {
+      EXPECT_EQ(w, 0.0);
+      ++pinned0;
+    } else if (lower && d > p.harmonic_lower_m) {
+      EXPECT_EQ(w, 1.0);
+      ++pinned1;
+    } else {
+      double sum = 0.0, scale = 0.0;
+      for (const auto& [j, len] : adj[i]) {
+        sum += (skin.mandible_weight[j] - w) / len;
+        scale += 1.0 / len;
+      }
+      worst_residual = std::max(worst_residual, std::abs(sum) / scale);
+      ++free;
+    }
+  }
+  std::printf(
+      "harmonic weights: %d pinned at 0, %d at 1, %d on the slit, %d free; worst "
+      "residual %.2e\n",
+      pinned0, pinned1, on_slit, free, worst_residual);
+  EXPECT_GT(pinned0, 50);
+  EXPECT_GT(pinned1, 20);
+  EXPECT_GT(on_slit, 10);
+  EXPECT_GT(free, 50);
+  EXPECT_LT(worst_residual, 1e-9);
+  // The band field does not satisfy it: the check can fail.
+  p.blend_field = BlendField::kBand;
+  const FaceSkin band = build_face_skin(mesh, p);
+  double band_residual = 0.0;
+  for (int i = 0; i < mesh.vertex_count(); ++i) {
+    double sum = 0.0, scale = 0.0;
+    for (const auto& [j, len] : adj[i]) {
+      sum += (band.mandible_weight[j] - band.mandible_weight[i]) / len;
+      scale += 1.0 / len;
+    }
+    band_residual = std::max(band_residual, std::abs(sum) / scale);
+  }
+  EXPECT_GT(band_residual, 1e-3);
 }
 
 TEST(FaceSkin, AtRestTheForcesVanish) {

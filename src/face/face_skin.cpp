@@ -2,6 +2,8 @@
 
 #include "jawsim/lattice/blend_frames.hpp"
 
+#include <Eigen/SparseCholesky>
+
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -218,6 +220,65 @@ int add_lip_seal(const SurfaceMesh& mesh, const std::vector<std::pair<int, int>>
   return count;
 }
 
+// Boundary vertices of the mouth slit: on a boundary edge whose two triangles' regions
+// differ along the slit, i.e. a boundary vertex within the corners' reach. Used for the
+// harmonic field's pins: a vertex on a boundary edge both of whose ends are at finite
+// corner distance below the corner radius.
+std::vector<char> slit_vertices(const SurfaceMesh& mesh, const std::vector<double>& corner_d,
+                                double radius_m) {
+  std::map<std::pair<int, int>, int> uses;
+  for (const auto& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k) ++uses[std::minmax(t[k], t[(k + 1) % 3])];
+  std::vector<char> on(mesh.vertices_W.size(), 0);
+  for (const auto& [e, n] : uses) {
+    if (n != 1) continue;
+    if (corner_d[e.first] < radius_m && corner_d[e.second] < radius_m)
+      on[e.first] = on[e.second] = 1;
+  }
+  return on;
+}
+
+// The harmonic mandible weight (BlendField::kHarmonic): pinned values where given
+// (pinned[i] >= 0), elsewhere the solution of L w = 0 with L the graph Laplacian of the
+// mesh edges weighted by 1 / length. Reduced to the free nodes: L_ff w_f = -L_fp w_p,
+// symmetric positive definite when every connected part has a pinned node (a part
+// without one keeps its band weight).
+std::vector<double> harmonic_weights(const Adjacency& adj, const std::vector<double>& pinned,
+                                     const std::vector<double>& fallback) {
+  const int n = static_cast<int>(adj.size());
+  std::vector<int> index(n, -1);
+  int free = 0;
+  for (int i = 0; i < n; ++i)
+    if (pinned[i] < 0.0) index[i] = free++;
+  std::vector<double> w(n);
+  for (int i = 0; i < n; ++i) w[i] = pinned[i] >= 0.0 ? pinned[i] : fallback[i];
+  if (free == 0) return w;
+  std::vector<Eigen::Triplet<double>> entries;
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(free);
+  for (int i = 0; i < n; ++i) {
+    if (index[i] < 0) continue;
+    double diag = 0.0;
+    for (const auto& [j, len] : adj[i]) {
+      const double k = 1.0 / std::max(len, 1e-9);
+      diag += k;
+      if (index[j] >= 0) {
+        entries.emplace_back(index[i], index[j], -k);
+      } else {
+        rhs[index[i]] += k * pinned[j];
+      }
+    }
+    entries.emplace_back(index[i], index[i], diag + 1e-12);  // isolated: keeps it regular
+  }
+  Eigen::SparseMatrix<double> L(free, free);
+  L.setFromTriplets(entries.begin(), entries.end());
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(L);
+  if (solver.info() != Eigen::Success) return w;
+  const Eigen::VectorXd x = solver.solve(rhs);
+  for (int i = 0; i < n; ++i)
+    if (index[i] >= 0) w[i] = std::clamp(x[index[i]], 0.0, 1.0);
+  return w;
+}
+
 }  // namespace
 
 double mandible_blend(double s, double width_m) {
@@ -251,6 +312,22 @@ FaceSkin build_face_skin(const SurfaceMesh& mesh, const FaceSkinParams& p) {
     const double w = mandible_blend(side * skin.parting_distance_m[i], p.blend_width_m);
     skin.mandible_weight[i] = corner_blend(w, skin.corner_distance_m[i], p.corner_radius_m);
     skin.inner_W[i] = mesh.vertices_W[i] - p.thickness_m * normals[i];
+  }
+  if (p.blend_field == BlendField::kHarmonic) {
+    const std::vector<char> slit = slit_vertices(mesh, skin.corner_distance_m, p.corner_radius_m);
+    std::vector<double> pinned(n, -1.0);
+    for (int i = 0; i < n; ++i) {
+      const bool lower = mesh.region[i] == FaceRegion::kLower;
+      const double d = skin.parting_distance_m[i];
+      if (slit[i]) {
+        pinned[i] = skin.mandible_weight[i];  // the corner ramp along the lips
+      } else if (!lower && d > p.harmonic_upper_m) {
+        pinned[i] = 0.0;
+      } else if (lower && d > p.harmonic_lower_m) {
+        pinned[i] = 1.0;
+      }
+    }
+    skin.mandible_weight = harmonic_weights(adj, pinned, skin.mandible_weight);
   }
 
   skin.model.mass_kg = lumped_masses(mesh, p);

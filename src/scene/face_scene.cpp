@@ -59,7 +59,12 @@ FaceSkinParams read_params(const JsonReader& r, const Vec3& gravity) {
         "blend path", {{"arc", BlendPath::kArc}, {"chord", BlendPath::kChord}});
   }
   p.corner_radius_m = r.number("corner_radius_m", p.corner_radius_m, Range::kNonNegative);
-
+  if (auto field = r.find("blend_field")) {
+    p.blend_field = field->as_choice<BlendField>(
+        "blend field", {{"band", BlendField::kBand}, {"harmonic", BlendField::kHarmonic}});
+  }
+  p.harmonic_upper_m = r.number("harmonic_upper_m", p.harmonic_upper_m, Range::kPositive);
+  p.harmonic_lower_m = r.number("harmonic_lower_m", p.harmonic_lower_m, Range::kPositive);
   p.lip_seal_ks = r.number("lip_seal_ks", p.lip_seal_ks, Range::kNonNegative);
   p.lip_seal_max_gap_m = r.number("lip_seal_max_gap_m", p.lip_seal_max_gap_m, Range::kPositive);
   p.node_damping = r.number("node_damping", p.node_damping, Range::kNonNegative);
@@ -90,7 +95,10 @@ FaceSkin read_face(const JsonReader& r, const fs::path& scene_dir, const Vec3& g
                    "lip_seal_ks",
                    "lip_seal_max_gap_m",
                    "node_damping",
-                   "eyes"});
+                   "eyes",
+                   "blend_field",
+                   "harmonic_upper_m",
+                   "harmonic_lower_m"});
   const FaceMeshSource src = read_source(r, scene_dir);
   eyes.clear();
   if (r.has("eyes")) {

@@ -37,6 +37,12 @@ enum class BlendPath {
            ///< at rest on the chord between the two, which cuts inside the opened jaw
 };
 
+/// How the mandible weight w varies over the face (face_skin.cpp).
+enum class BlendField {
+  kBand,      ///< smoothstep of the distance to the parting line over +-blend_width_m
+  kHarmonic,  ///< harmonic (discrete Laplace) between the skull-held and the jaw-held nodes
+};
+
 struct FaceSkinParams {
   double thickness_m = 0.008;              ///< inner layer depth below the outer, m, > 0
   double density_kg_m3 = 1050.0;           ///< soft tissue, kg/m^3, > 0 (node mass = rho t A / 3)
@@ -51,6 +57,15 @@ struct FaceSkinParams {
   /// Mouth-corner region: within this surface distance of a mouth corner the mandible
   /// weight is drawn toward 1/2 (corner_blend), m, >= 0 (0: off).
   double corner_radius_m = 0.0;
+  /// kHarmonic: w = 0 on upper-face nodes farther than harmonic_upper_m from the parting
+  /// line, 1 on lower-face nodes farther than harmonic_lower_m, the corner ramp on the
+  /// mouth slit's nodes (with corner_radius_m > 0), and in between the solution of the
+  /// discrete Laplace equation sum_j (w_j - w_i) / l_ij = 0 (edge weights 1 / length):
+  /// the smoothest field between the pinned values, so the jaw's travel is spread over
+  /// all the free skin instead of a band 2 blend_width_m wide.
+  BlendField blend_field = BlendField::kBand;
+  double harmonic_upper_m = 0.045;    ///< m, > 0
+  double harmonic_lower_m = 0.030;    ///< m, > 0
   double lip_seal_ks = 0.0;           ///< springs across the mouth slit (rest: the lips' gap), N/m
   double lip_seal_max_gap_m = 0.002;  ///< lips farther apart at rest are not sealed, m
   double node_damping = 0.01;         ///< N s/m
