@@ -195,7 +195,8 @@ void FaceRenderer::Impl::add_bones(const std::vector<TriangleMesh>& meshes,
 void FaceRenderer::Impl::add_eyes() {
   for (const TriangleMesh& m : bones.eyes) {
     DrawMesh d = mesh_view(m.vertices, m.triangles);
-    d.colour << eye_colour(m.name, opt.colours), 1.0f;
+    const Eigen::Vector3f rgb = eye_colour(m.name, opt.colours);
+    d.colour = Eigen::Vector4f(rgb.x(), rgb.y(), rgb.z(), 1.0f);
     d.glossy = true;
     draw_list.push_back(d);
   }
