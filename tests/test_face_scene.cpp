@@ -123,6 +123,15 @@ TEST(FaceScene, EyesLoadAsSkullFixedObjectsAndBadPathsAreRefused) {
   }
 }
 
+// The bundled eat_head.json: eat.json on the closed head with its eyes.
+TEST(FaceScene, TheBundledHeadSceneLoadsTheHeadAndItsEyes) {
+  const Scene scene = load_scene(kAssets + "/scenes/eat_head.json");
+  ASSERT_TRUE(scene.face);
+  EXPECT_EQ(scene.face->model.node_count(), 5483);
+  EXPECT_EQ(scene.eyes.size(), 6u);
+  ASSERT_TRUE(scene.jaw);
+}
+
 // skin.face.blend_field names one of two fields; harmonic_*_m are positive distances.
 TEST(FaceScene, AnUnknownBlendFieldOrANonPositiveHarmonicDistanceIsRefused) {
   json j = kinematic_face(0.0, 0.0, 0.1);
