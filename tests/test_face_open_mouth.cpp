@@ -289,26 +289,13 @@ OpenMouth open_mouth(BlendPath path, double corner_radius_m = -1.0, const std::s
   json j = load_json(eat);
   j["duration_s"] = 0.7;
   j["fps"] = 10;
-  // The skin's geometry at full gape is what is measured, with the explicit skin these
-  // figures were taken with (eat.json's RK4 at 0.5 ms with sleeping, before BDF2 became
-  // its method): BDF2 at 1/60 s stops on the chord, the head and the harmonic field
-  // ("the Newton iteration did not converge" near 0.5 s) before the gape is reached.
-  j["integrator"] = {{"method", "rk4"},
-                     {"adaptive", false},
-                     {"dt_s", 5e-4},
-                     {"dt_max_s", 0.002},
-                     {"sleeping",
-                      {{"enabled", true},
-                       {"speed_mps", 1e-4},
-                       {"force_N", 1e-4},
-                       {"anchor_motion_m", 1e-6}}}};
   j["jaw"]["motion"]["open_close"]["start_s"] = 0.05;
   j["jaw"]["motion"]["open_close"]["open_s"] = 0.45;
   j["skin"]["face"]["blend_path"] = path == BlendPath::kArc ? "arc" : "chord";
   // The skin figures below were measured with eat.json's former explicit setting, RK4 at
   // 0.5 ms with sleeping, kept here: on the chord blend (skin crushed into the jaw) and on
   // the head, BDF2 at eat.json's 1/60 s fixed step stops with a Newton iteration that
-  // does not converge (see the README's implicit section).
+  // does not converge (see the README's implicit section); so does the harmonic field.
   j["integrator"] = {{"method", "rk4"},
                      {"adaptive", false},
                      {"dt_s", 5e-4},
