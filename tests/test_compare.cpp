@@ -3,9 +3,11 @@
 // toward ours at first order as its step halves, our RK4 closer to the reference), and
 // the command line (`compare`, `run --skin bullet`) with its exit codes.
 
-#include "jawsim/run/compare.hpp"
 #include "jawsim/base/errors.hpp"
+#include "jawsim/run/compare.hpp"
 #include "jawsim/scene/scene.hpp"
+
+#include "former_eat_integrator.hpp"
 
 #include <gtest/gtest.h>
 
@@ -56,15 +58,7 @@ json sheet_scene() {
 json eat_with_sleeping_rk4() {
   const fs::path assets = JAWSIM_SOURCE_ASSETS;
   json j = json::parse(read_file(assets / "scenes" / "eat.json"));
-  j["integrator"] = {{"method", "rk4"},
-                     {"adaptive", false},
-                     {"dt_s", 5e-4},
-                     {"dt_max_s", 0.002},
-                     {"sleeping",
-                      {{"enabled", true},
-                       {"speed_mps", 1e-4},
-                       {"force_N", 1e-4},
-                       {"anchor_motion_m", 1e-6}}}};
+  j["integrator"] = testing::former_eat_integrator();
   for (auto& [key, path] : j["jaw"]["meshes"].items()) {
     path = (assets / "meshes" / fs::path(path.get<std::string>()).filename()).string();
   }
@@ -358,12 +352,12 @@ TEST_F(Compare, CompareWithNoSleepRunsTheLatticeSideAwake) {
 }
 
 // The default face (eat.json's face.glb, 3095 nodes, RK4 with sleeping as
-// eat_with_sleeping_rk4 sets it) through its opening motion, made short for the test: the 38 deg gape opened from 0.05 s to 0.4 s instead of 0.3 s to
-// 1.0 s. Our RK4 (with the scene's sleeping) and the Bullet soft body (every node, the
-// same 0.5 ms step) agree to a stated RMS distance of 5 um at every frame and overall,
-// and 25 um at any node, while the skin moves by centimetres. The bounds come from the
-// measurements, with a margin of 2 to 4 for other machines and loads: here RMS 1.2 to
-// 2.4 um per frame, max 7.4 um (motion 27 mm RMS at 0.4 s); the whole eat.json run
+// eat_with_sleeping_rk4 sets it) through its opening motion, made short for the test: the 38 deg
+// gape opened from 0.05 s to 0.4 s instead of 0.3 s to 1.0 s. Our RK4 (with the scene's sleeping)
+// and the Bullet soft body (every node, the same 0.5 ms step) agree to a stated RMS distance of 5
+// um at every frame and overall, and 25 um at any node, while the skin moves by centimetres. The
+// bounds come from the measurements, with a margin of 2 to 4 for other machines and loads: here
+// RMS 1.2 to 2.4 um per frame, max 7.4 um (motion 27 mm RMS at 0.4 s); the whole eat.json run
 // (`jawsim compare`, 3 s) RMS 1.34 um, max 5.9 um. About 7 s in Release.
 TEST_F(Compare, DefaultFaceSkinsAgreeAfterTheOpeningMotion) {
   const fs::path eat = fs::path(JAWSIM_SOURCE_ASSETS) / "scenes" / "eat.json";

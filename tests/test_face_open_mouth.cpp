@@ -11,6 +11,8 @@
 #include "jawsim/run/simulation.hpp"
 #include "jawsim/scene/scene.hpp"
 
+#include "former_eat_integrator.hpp"
+
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -296,15 +298,7 @@ OpenMouth open_mouth(BlendPath path, double corner_radius_m = -1.0, const std::s
   // 0.5 ms with sleeping, kept here: on the chord blend (skin crushed into the jaw) and on
   // the head, BDF2 at eat.json's 1/60 s fixed step stops with a Newton iteration that
   // does not converge (see the README's implicit section); so does the harmonic field.
-  j["integrator"] = {{"method", "rk4"},
-                     {"adaptive", false},
-                     {"dt_s", 5e-4},
-                     {"dt_max_s", 0.002},
-                     {"sleeping",
-                      {{"enabled", true},
-                       {"speed_mps", 1e-4},
-                       {"force_N", 1e-4},
-                       {"anchor_motion_m", 1e-6}}}};
+  j["integrator"] = testing::former_eat_integrator();
   if (corner_radius_m >= 0.0) j["skin"]["face"]["corner_radius_m"] = corner_radius_m;
   if (!mesh.empty()) j["skin"]["face"]["mesh"] = mesh;
   for (const auto& [key, value] : face_keys.items()) j["skin"]["face"][key] = value;

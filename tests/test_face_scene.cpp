@@ -8,6 +8,8 @@
 #include "jawsim/lattice/forces.hpp"
 #include "jawsim/run/simulation.hpp"
 
+#include "former_eat_integrator.hpp"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
@@ -354,14 +356,7 @@ TEST(FaceScene, SleepingSkinStaysWithinItsBoundAndSavesNodeSteps) {
   j["duration_s"] = 1.8;  // open, hold, start closing
   // Sleeping is for the explicit methods (eat.json itself runs BDF2, which integrates
   // every node): RK4 at eat.json's former fixed step, with its former sleeping settings.
-  j["integrator"] = {{"method", "rk4"},
-                     {"adaptive", false},
-                     {"dt_s", 5e-4},
-                     {"sleeping",
-                      {{"enabled", true},
-                       {"speed_mps", 1e-4},
-                       {"force_N", 1e-4},
-                       {"anchor_motion_m", 1e-6}}}};
+  j["integrator"] = testing::former_eat_integrator();
   Scene lazy = parse_scene(j.dump(), kAssets + "/scenes/eat_test.json");
   ASSERT_TRUE(lazy.integrator.activity.enabled);
   Scene full = lazy;

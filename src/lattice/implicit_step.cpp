@@ -51,8 +51,7 @@
 // of the converged reference. newton_max_iterations bounds the iteration. An attempt
 // that fails with an old factorization is retried once with a new one. CG makes a new
 // matrix every iteration (assembly costs about a force evaluation): full, inexact
-// Newton. A matrix made at the current iterate that finds no
-// descent fails the attempt.
+// Newton. A matrix made at the current iterate that finds no descent fails the attempt.
 //
 // Error estimate (adaptive): Milne's device, the corrector against an explicit
 // predictor of the same order. Backward Euler against x_n + h v_n (explicit Euler):
@@ -71,7 +70,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 
 namespace jawsim {
 
@@ -84,13 +82,19 @@ constexpr int kMaxHalvings = 8;                  // line search: smallest step 1
 constexpr double kNodeGuard = 3.0;               // no node's remaining error above 3 tolerances
 constexpr double kMaxPredictedIterations = 4.0;  // beyond: refactor (the reuse rule)
 
-// Iterations until eta |dx| <= 1 at the contraction theta = eta / (1 + eta), from the
-// current scaled increment `norm` (Hairer & Wanner's estimate, geometric decrease).
+// Iterations of a geometric decrease at the rate theta that take a quantity from
+// `excess` times its tolerance down to it: log(excess) / log(1 / theta).
+double iterations_to_tolerance(double excess, double theta) {
+  if (!(theta < 1.0)) return 1e9;  // not contracting
+  if (!(theta > 0.0) || excess <= 1.0) return 0.0;
+  return std::log(excess) / -std::log(theta);
+}
+
+// Newton iterations until eta |dx| <= 1 at the contraction theta = eta / (1 + eta),
+// from the current scaled increment `norm` (Hairer & Wanner's estimate).
 double predicted_iterations(double eta, double norm) {
   if (!(eta < 1e9)) return 1e9;  // not contracting
-  const double theta = eta / (1.0 + eta);
-  if (!(theta > 0.0) || eta * norm <= 1.0) return 0.0;
-  return std::log(eta * norm) / -std::log(theta);
+  return iterations_to_tolerance(eta * norm, eta / (1.0 + eta));
 }
 
 std::string format(const char* fmt, double a, double b) {
@@ -483,9 +487,11 @@ AdvanceResult Integrator::step_implicit_adaptive(SkinState& state, const BodyMot
 // pose moves the skin little from the last frame's equilibrium, so the last K (made at a
 // nearby point, kept across iterations and frames) usually still gives a good step for
 // one solve instead of a factorization (about 14 solves on the default face). An old
-// factorization's full step is taken when it lowers the largest net force; when it lowers
-// it by less than half (a slow rate), the next iteration refactors. When it does not
-// lower it, the step is dropped and K is made at the current point, with the line search.
+// factorization's full step is taken when it lowers the largest net force; when its rate
+// f1 / f0 predicts more than kMaxPredictedIterations further iterations to the force
+// tolerance, the next iteration refactors. When it does not lower the force, the step is
+// dropped and K is made at the current point, with the line search. Each frame starts
+// from the last frame's equilibrium carried with the anchor bodies (AnchorTransport).
 RelaxResult Integrator::solve_static(SkinState& state, const BodyMotion& bodies,
                                      const RelaxConfig& config) {
   ImplicitWorkspace& w = implicit();
@@ -554,11 +560,9 @@ RelaxResult Integrator::solve_static(SkinState& state, const BodyMotion& bodies,
       const double f1 = max_force(w.rhs);
       // Keep it while its rate theta = f1 / f0 reaches the tolerance within
       // kMaxPredictedIterations more solves (the dynamic steps' rule); else refactor next.
-      const double theta = f1 / f0;
       w.factor_valid =
-          std::isfinite(f1) && theta < 1.0 &&
-          (f1 < config.force_tol_N ||
-           std::log(f1 / config.force_tol_N) / -std::log(theta) <= kMaxPredictedIterations);
+          std::isfinite(f1) &&
+          iterations_to_tolerance(f1 / config.force_tol_N, f1 / f0) <= kMaxPredictedIterations;
       if (std::isfinite(f1) && f1 < f0) {
         state.x_W.swap(w.x_new);
         w.force.swap(w.rhs);
