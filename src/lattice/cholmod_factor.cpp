@@ -48,6 +48,34 @@ void keep_cholmod_on_the_calling_thread() {
   }
 }
 
+void start_common(cholmod_common& common) {
+  static const bool installed =
+      (install_counting_allocator(), keep_cholmod_on_the_calling_thread(), true);
+  (void)installed;
+  cholmod_start(&common);
+  common.print = 0;  // no messages on stdout
+  common.error_handler = nullptr;
+  common.quick_return_if_not_posdef = 1;  // a failed factorization is a "no", fast
+}
+
+// A CHOLMOD header over `upper`'s arrays (symmetric, upper triangle stored), not a copy.
+cholmod_sparse view_of(const CholmodFactor::SparseMatrix& upper) {
+  cholmod_sparse v;
+  std::memset(&v, 0, sizeof v);
+  v.nrow = v.ncol = static_cast<size_t>(upper.rows());
+  v.nzmax = static_cast<size_t>(upper.nonZeros());
+  v.p = const_cast<int*>(upper.outerIndexPtr());
+  v.i = const_cast<int*>(upper.innerIndexPtr());
+  v.x = const_cast<double*>(upper.valuePtr());
+  v.stype = 1;
+  v.itype = CHOLMOD_INT;
+  v.xtype = CHOLMOD_REAL;
+  v.dtype = CHOLMOD_DOUBLE;
+  v.sorted = 1;
+  v.packed = 1;
+  return v;
+}
+
 }  // namespace
 
 long long CholmodFactor::allocations() {
@@ -63,27 +91,27 @@ struct CholmodFactor::Impl {
   bool factored = false;
 };
 
-CholmodFactor::CholmodFactor(const SparseMatrix& upper) : impl_(std::make_unique<Impl>()) {
+std::vector<int> CholmodFactor::nested_dissection_order(const SparseMatrix& upper) {
+  const int n = static_cast<int>(upper.rows());
+  std::vector<int> order(n), parent(n), member(n);
+  for (int k = 0; k < n; ++k) order[k] = k;
+  if (n < 2) return order;
+  cholmod_common common;
+  start_common(common);
+  cholmod_sparse graph = view_of(upper);
+  graph.xtype = CHOLMOD_PATTERN;  // the values are not read
+  const long components = cholmod_nested_dissection(&graph, nullptr, 0, order.data(), parent.data(),
+                                                    member.data(), &common);
+  cholmod_finish(&common);
+  if (components < 0) throw std::runtime_error("CHOLMOD could not order the node graph");
+  return order;
+}
+
+CholmodFactor::CholmodFactor(const SparseMatrix& upper, bool given_order)
+    : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
-  static const bool installed =
-      (install_counting_allocator(), keep_cholmod_on_the_calling_thread(), true);
-  (void)installed;
-  cholmod_start(&m.common);
-  m.common.print = 0;  // no messages on stdout
-  m.common.error_handler = nullptr;
-  m.common.quick_return_if_not_posdef = 1;  // a failed factorization is a "no", fast
-  std::memset(&m.view, 0, sizeof m.view);
-  m.view.nrow = m.view.ncol = static_cast<size_t>(upper.rows());
-  m.view.nzmax = static_cast<size_t>(upper.nonZeros());
-  m.view.p = const_cast<int*>(upper.outerIndexPtr());
-  m.view.i = const_cast<int*>(upper.innerIndexPtr());
-  m.view.x = const_cast<double*>(upper.valuePtr());
-  m.view.stype = 1;  // symmetric, upper triangle stored
-  m.view.itype = CHOLMOD_INT;
-  m.view.xtype = CHOLMOD_REAL;
-  m.view.dtype = CHOLMOD_DOUBLE;
-  m.view.sorted = 1;
-  m.view.packed = 1;
+  start_common(m.common);
+  m.view = view_of(upper);
   std::memset(&m.b, 0, sizeof m.b);
   m.b.nrow = m.view.nrow;
   m.b.ncol = 1;
@@ -98,8 +126,10 @@ CholmodFactor::CholmodFactor(const SparseMatrix& upper) : impl_(std::make_unique
   // 2.20e8, entries of L 1.32M -> 1.18M, and per call (bench_face_solver, CPU)
   // factorize 25.3 -> 22.6 ms, solve 0.87 -> 0.74 ms; on the fine face CHOLMOD
   // already chose METIS, which NESDIS matches (6.7e9 flops).
+  // With given_order the unknowns arrive in that order already (the node graph's
+  // dissection, expanded to 3x3 blocks): CHOLMOD then only postorders its etree.
   m.common.nmethods = 1;
-  m.common.method[0].ordering = CHOLMOD_NESDIS;
+  m.common.method[0].ordering = given_order ? CHOLMOD_NATURAL : CHOLMOD_NESDIS;
   // Always the supernodal LL' factorization: it stops at the first non-positive pivot,
   // which is how refactor() says "not positive definite". CHOLMOD would otherwise pick
   // its simplicial LDL' for small or sparse-enough matrices, which factors an

@@ -13,6 +13,7 @@
 #include <Eigen/SparseCore>
 
 #include <memory>
+#include <vector>
 
 namespace jawsim {
 
@@ -23,7 +24,10 @@ class CholmodFactor {
   /// `upper` is the upper triangle of a symmetric matrix, compressed, sorted. Its
   /// arrays are read in place by every later call: it must outlive the factor and keep
   /// its pattern.
-  explicit CholmodFactor(const SparseMatrix& upper);
+  /// `given_order`: the caller has already put the unknowns in a fill-reducing order
+  /// (nested_dissection_order on its node graph), so CHOLMOD keeps it (only postordered
+  /// for its supernodes) instead of ordering the whole matrix itself.
+  explicit CholmodFactor(const SparseMatrix& upper, bool given_order = false);
   ~CholmodFactor();
   CholmodFactor(const CholmodFactor&) = delete;
   CholmodFactor& operator=(const CholmodFactor&) = delete;
@@ -35,6 +39,11 @@ class CholmodFactor {
   bool solve(const Eigen::VectorXd& b, Eigen::VectorXd& y);
   /// Entries of L (after the first refactor).
   long long factor_nonzeros() const;
+  /// CHOLMOD's nested dissection of the graph whose upper triangle (diagonal included,
+  /// values ignored) is `upper`: order[k] = the vertex placed k-th. Ordering a face's
+  /// node graph instead of its 3n unknowns costs a ninth of the entries for the same
+  /// separators, since each node's three unknowns form one dense 3x3 block anyway.
+  static std::vector<int> nested_dissection_order(const SparseMatrix& upper);
   /// Allocations CHOLMOD has made in this process (all factors).
   static long long allocations();
 

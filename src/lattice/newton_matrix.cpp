@@ -50,7 +50,7 @@ NewtonMatrix::NewtonMatrix(const SkinModel& model, LinearSolverKind kind)
     ldlt_ = std::make_unique<Ldlt>();
     ldlt_->analyzePattern(A_);
   } else if (kind_ == LinearSolverKind::kCholmod) {
-    cholmod_ = std::make_unique<CholmodFactor>(A_);
+    cholmod_ = std::make_unique<CholmodFactor>(A_, /*given_order=*/true);
   } else {
     block_inverse_.assign(model.node_count(), Eigen::Matrix3d::Identity());
     for (Eigen::VectorXd* v : {&r_, &z_, &p_, &q_}) *v = Eigen::VectorXd::Zero(n3);
@@ -59,8 +59,10 @@ NewtonMatrix::NewtonMatrix(const SkinModel& model, LinearSolverKind kind)
 
 NewtonMatrix::~NewtonMatrix() = default;
 
-// Node order: AMD on the node graph (one entry per spring), so that the permutation
-// moves whole 3x3 blocks.
+// Node order on the node graph (one entry per spring), so that the permutation moves
+// whole 3x3 blocks: CHOLMOD's nested dissection for CHOLMOD, which then keeps it
+// (ordering the 3n unknowns itself took 19 of the default face's 53 ms of set-up, for
+// the same separators), AMD for the others.
 void NewtonMatrix::build_pattern() {
   const int n = model_.node_count();
   std::vector<Eigen::Triplet<double, int>> t;
@@ -72,11 +74,17 @@ void NewtonMatrix::build_pattern() {
   }
   SparseMatrix graph(n, n);
   graph.setFromTriplets(t.begin(), t.end());
-  Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> p_inv;
-  Eigen::AMDOrdering<int> amd;
-  amd(graph, p_inv);  // p_inv(new) = old, as SimplicialCholesky uses it
+  std::vector<int> order(n);  // order[new] = old
+  if (kind_ == LinearSolverKind::kCholmod) {
+    order = CholmodFactor::nested_dissection_order(graph.triangularView<Eigen::Upper>());
+  } else {
+    Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> p_inv;
+    Eigen::AMDOrdering<int> amd;
+    amd(graph, p_inv);  // p_inv(new) = old, as SimplicialCholesky uses it
+    for (int k = 0; k < n; ++k) order[k] = p_inv.indices()[k];
+  }
   perm_.assign(n, 0);
-  for (int k = 0; k < n; ++k) perm_[p_inv.indices()[k]] = k;
+  for (int k = 0; k < n; ++k) perm_[order[k]] = k;
 
   t.clear();
   t.reserve(6 * n + 9 * model_.springs.size());
