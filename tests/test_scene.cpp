@@ -153,7 +153,7 @@ TEST(SceneErrors, EachValidationNamesKeyAndProblem) {
        "s.json: skin.backend: unknown skin backend 'havok' (expected lattice or bullet)"},
       {"/colour", "red",
        "s.json: colour: unknown key (expected one of: name, duration_s, fps, gravity, integrator, "
-       "rest, skin, kinematic_motion, jaw, food, output)"},
+       "rest, start_at_rest, skin, kinematic_motion, jaw, food, output)"},
       {"/skin/lattice/nodes/0/mas_kg", 1.0,
        "s.json: skin.lattice.nodes[0].mas_kg: unknown key (expected one of: x, v, mass_kg)"},
       {"/skin/grid", json::object(),

@@ -209,6 +209,7 @@ struct JawRig::Impl {
   ~Impl();
   void build_bodies();
   void build_joint();
+  void settle(double duration_s);
   void step_once();
   void apply_load();
   void record();
@@ -278,6 +279,7 @@ JawRig::Impl::Impl(const JawRigSpec& s, double frame_period_s)
   world.getSolverInfo().m_numIterations = spec.bullet.solver_iterations;
   build_bodies();
   build_joint();
+  if (spec.settle_s > 0.0) settle(spec.settle_s);
   record();
 }
 
@@ -347,6 +349,19 @@ void JawRig::Impl::build_joint() {
   }
   // false: the joint must not switch off the teeth's collisions.
   world.addConstraint(joint.get(), false);
+}
+
+// Steps Bullet with the servos on their t = 0 targets (build_joint set them), without
+// counting the steps (the rig's clock is n h), then stops the mandible where it came to
+// rest. Zeroing a velocity that is already near zero after a settle several times the
+// servos' closing time keeps t = 0 a state of rest exactly, so the recorded velocities
+// that the kinematics interpolate start at zero.
+void JawRig::Impl::settle(double duration_s) {
+  const long long steps = static_cast<long long>(std::ceil(duration_s / h - 1e-9));
+  for (long long k = 0; k < steps; ++k) world.stepSimulation(h, 0, h);
+  mandible->setLinearVelocity(btVector3(0, 0, 0));
+  mandible->setAngularVelocity(btVector3(0, 0, 0));
+  mandible->clearForces();
 }
 
 void JawRig::Impl::step_once() {

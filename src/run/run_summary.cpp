@@ -74,6 +74,12 @@ nlohmann::json run_summary_json(const Scene& scene, const SimulationResult& r) {
                  {"pieces", f.pieces},
                  {"inertia_scale", f.inertia_scale}};
   }
+  if (r.start_rest) {
+    j["start_at_rest"] = {{"settle_s", scene.jaw ? scene.jaw->settle_s : 0.0},
+                          {"newton_iterations", r.start_rest->steps},
+                          {"converged", r.start_rest->converged},
+                          {"max_force_N", r.start_rest->max_force_N}};
+  }
   if (scene.rest.enabled) {
     const bool newton = scene.rest.relax.solver == RestSolver::kNewton &&
                         scene.skin_backend == SkinBackend::kLattice;

@@ -365,14 +365,15 @@ Scene parse_scene(const std::string& json_text, const std::string& file_label) {
   Scene scene;
   scene.file = file_label;
   const JsonReader root(doc, "", scene.file);
-  root.expect_object({"name", "duration_s", "fps", "gravity", "integrator", "rest", "skin",
-                      "kinematic_motion", "jaw", "food", "output"});
+  root.expect_object({"name", "duration_s", "fps", "gravity", "integrator", "rest",
+                      "start_at_rest", "skin", "kinematic_motion", "jaw", "food", "output"});
   scene.name = root.string("name", "");
   scene.duration_s = root.number("duration_s", scene.duration_s, Range::kPositive);
   scene.fps = root.integer("fps", scene.fps, 1, 100000);
   validate_frames(root, scene);
   if (auto i = root.find("integrator")) scene.integrator = read_integrator(*i);
   if (auto r = root.find("rest")) scene.rest = read_rest(*r);
+  scene.start_at_rest = root.boolean("start_at_rest", false);
   if (auto m = root.find("kinematic_motion")) scene.kinematic_motion = read_kinematic_motion(*m);
   if (auto o = root.find("output")) scene.output = read_output(*o, scene.duration_s);
   const Vec3 gravity = root.vec3("gravity", Vec3::Zero());
@@ -383,6 +384,7 @@ Scene parse_scene(const std::string& json_text, const std::string& file_label) {
     }
     scene.jaw =
         read_jaw(*j, std::filesystem::path(file_label).parent_path(), gravity, scene.warnings);
+    if (scene.start_at_rest) scene.jaw->settle_s = kStartSettleS;
   }
   if (auto f = root.find("food")) {
     if (!scene.jaw) f->fail("food needs a 'jaw': the teeth are what chew it");

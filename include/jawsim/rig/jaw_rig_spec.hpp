@@ -69,6 +69,13 @@ struct JawRigSpec {
   /// The lower incisal point in M (for gapes given in mm and lateral shifts at the
   /// incisors): by default the most anterior (largest z) vertex of the lower teeth.
   Vec3 incisal_point_M = Vec3::Zero();
+  /// Settling before t = 0, s, >= 0 (the scene's `start_at_rest`): the rig steps this
+  /// long with the servos held on their t = 0 targets, then its velocities are zeroed
+  /// and its clock starts. Why: the meshes' pose is not the pose the t = 0 targets hold
+  /// (the bundled teeth stand 0.25 mm apart there and the servos close them into
+  /// contact within about 20 ms), and a run that starts with that snap starts with a
+  /// transient no chewing has. 0: the rig starts at initial_mandible_pose().
+  double settle_s = 0.0;
 
   /// Joint coordinates at t = 0: the motion's first targets, not closed past rest
   /// (opening >= 0: at rest the assets' teeth are in occlusion, and a mandible placed

@@ -55,6 +55,8 @@ struct SimulationResult {
   std::string scheme;
   long long rest_steps = 0;       ///< rest mode: steps over all frames
   int rest_not_converged = 0;     ///< rest mode: frames that hit max_steps_per_frame
+  /// start_at_rest: the t = 0 equilibrium's static solve (steps = Newton iterations).
+  std::optional<RelaxResult> start_rest;
   std::optional<JawStats> jaw;    ///< scenes with a jaw
   std::optional<FoodStats> food;  ///< scenes with food
 };

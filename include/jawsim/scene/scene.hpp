@@ -61,6 +61,11 @@ struct Scene {
   int fps = 30;             ///< output frames per second, > 0
   IntegratorConfig integrator;
   RestMode rest;
+  /// `start_at_rest`: the run starts from rest instead of from the meshes' pose: the
+  /// jaw settles on its t = 0 targets first (JawRigSpec::settle_s = kStartSettleS) and
+  /// the skin starts from its static equilibrium at the bodies' t = 0 pose (rest
+  /// mode's static Newton solve to kStartForceTolN), velocities zero.
+  bool start_at_rest = false;
   SkinBackend skin_backend = SkinBackend::kLattice;
   /// integrator.dt_s came from the command line (--dt), not the scene file: the Bullet
   /// skin's warning about a step chosen for an implicit method is then moot.
@@ -89,6 +94,15 @@ struct Scene {
   /// Output frame count: frames at t = k / fps for k = 0 .. floor(duration * fps).
   int frame_count() const;
 };
+
+/// How long the jaw settles before t = 0 when the scene starts at rest, s: ten times
+/// the bundled rig's closing of its 0.25 mm start gap (about 20 ms).
+inline constexpr double kStartSettleS = 0.2;
+
+/// The largest net force per node the start's equilibrium leaves, N: on the bundled
+/// face (node stiffness about 400 N/m) a few micrometres, nothing against the 0.1 mm a
+/// run is asked to hold, and one factorization less than rest mode's 1e-4 N.
+inline constexpr double kStartForceTolN = 1e-3;
 
 /// Reads and validates a scene file. Throws InputError naming the file, the key path
 /// and the problem.
