@@ -686,6 +686,48 @@ TEST(StaticNewton, NoEquilibriumIsReportedNotLoopedOn) {
   EXPECT_GT(r.max_force_N, rc.force_tol_N);
 }
 
+// A stiff triangle hung on the mandible by stiff zero-rest anchors moves with it: its
+// motion relative to the body is nil up to the lag m a / k. The fixed step's predictor
+// carries the last two states with their anchor bodies and extrapolates only that
+// relative motion, so every step after the second converges in its first Newton
+// iteration, for both methods, even with the jaw turning 0.3 rad at 2 Hz in steps of
+// 1/30 s (a polynomial extrapolation of the positions takes two iterations a step here).
+TEST(Implicit, SkinCarriedByItsBodyIsPredictedExactly) {
+  SkinModel m;
+  const Vec3 p[3] = {Vec3(0, -0.05, 0.08), Vec3(0.01, -0.05, 0.08), Vec3(0, -0.06, 0.08)};
+  for (int i = 0; i < 3; ++i) {
+    m.mass_kg.push_back(1e-4);
+    m.anchors.push_back(Anchor{i, BodyId::kMandible, p[i], 0.0, 500.0, 0.0});
+  }
+  for (int i = 0; i < 3; ++i) {
+    const int j = (i + 1) % 3;
+    m.springs.push_back(Spring{i, j, (p[i] - p[j]).norm(), 20.0, 0.0});
+  }
+  m.node_damping = 0.002;
+  finalize_skin_model(m);
+  SinusoidalMotionSpec spec;
+  spec.amplitude_rad = 0.3;
+  spec.frequency_hz = 2.0;
+  SinusoidalMotion jaw(spec);
+  for (Method method : {Method::kBackwardEuler, Method::kBdf2}) {
+    IntegratorConfig c = implicit_config(method, 1.0 / 30.0);
+    c.newton_tol_m = 1e-6;
+    Integrator integ(m, c);
+    SkinState s;
+    s.x_W.resize(9);
+    s.v_W = Eigen::VectorXd::Zero(9);
+    for (int i = 0; i < 3; ++i) s.x(i) = p[i];
+    integ.reset(s);
+    for (int k = 1; k <= 60; ++k) {
+      jaw.prepare(k / 30.0);
+      const AdvanceResult r = integ.advance_to(s, jaw, k / 30.0);
+      ASSERT_TRUE(r.ok()) << r.reason;
+    }
+    EXPECT_EQ(integ.stats().steps_accepted, 60) << method_name(method);
+    EXPECT_LE(integ.stats().newton_iterations, 60 + 2) << method_name(method);
+  }
+}
+
 TEST(Implicit, FixedStepNewtonFailureEndsTheRunWithItsReason) {
   SkinState s;
   const SkinModel m = crumpled_grid(s);

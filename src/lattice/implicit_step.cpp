@@ -205,11 +205,30 @@ bool Integrator::implicit_attempt_once(const SkinState& state, const BodyMotion&
     w.v_hat = state.v_W;
     w.x_pred = state.x_W + h * state.v_W;
   }
+  // Initial guess of a fixed step after the first: the last two states carried to the
+  // new pose with their anchor bodies (AnchorTransport), y = T x, and extrapolated
+  // linearly there, x0 = y_n + omega (y_n - y_prev). The bodies' own motion over the step
+  // is known exactly before it is taken; only the skin's motion relative to them is
+  // guessed, and from positions alone: the polynomial predictor's h v_n term carries each
+  // step's Newton error on into the next guess (v = (x - x_hat) / gamma), which at a
+  // tolerance of 6e-5 m made chew.json take 92 factorizations instead of 5. On chew.json
+  // (BDF2 at 1/30 s): 151 Newton iterations instead of 179. The adaptive steps keep the
+  // polynomial predictor, whose difference from the step is their error estimate.
+  bodies.kinematics(state.t_s + h, ws_.bodies);
+  if (!config_.adaptive && w.has_previous) {
+    const double omega = h / (state.t_s - w.t_prev);
+    bodies.kinematics(state.t_s, w.bodies_n);
+    bodies.kinematics(w.t_prev, w.bodies_prev);
+    w.x_pred = state.x_W;
+    w.transport.apply(w.bodies_n, ws_.bodies, w.x_pred.data());
+    w.x_trial = w.x_prev;
+    w.transport.apply(w.bodies_prev, ws_.bodies, w.x_trial.data());
+    w.x_pred += omega * (w.x_pred - w.x_trial);
+  }
   // Initial guess: the predictor.
   w.v_new = (w.x_pred - w.x_hat) / gamma;
   w.x_new = w.x_pred;
   const double t1 = state.t_s + h;
-  bodies.kinematics(t1, ws_.bodies);
 
   auto tolerance = [&](Eigen::Index d) {
     double tol = config_.newton_tol_m;
@@ -420,91 +439,6 @@ bool Integrator::implicit_attempt_once(const SkinState& state, const BodyMotion&
   return false;
 }
 
-RelaxResult Integrator::solve_static_on_step_matrix(SkinState& state, const BodyMotion& bodies,
-                                                    const RelaxConfig& config) {
-  ImplicitWorkspace& w = implicit();
-  w.clear_history();
-  const double g = config.step_matrix_gamma_s;
-  RelaxResult res;
-  const int n = model_.node_count();
-  bodies.kinematics(state.t_s, ws_.bodies);
-  for (AllBodyKinematics::value_type& b : ws_.bodies) {  // frozen: the pose, at rest
-    b.w_WB.setZero();
-    b.v_WBo.setZero();
-  }
-  state.v_W.setZero();
-  auto max_force = [&](const Eigen::VectorXd& f) {
-    double f2 = 0.0;
-    for (int i = 0; i < n; ++i) f2 = std::max(f2, f.segment<3>(3 * i).squaredNorm());
-    return std::sqrt(f2);
-  };
-  compute_net_forces(model_, ws_.bodies, state.x_W.data(), state.v_W.data(), w.force.data());
-  ++stats_.force_evals;
-  res.max_force_N = max_force(w.force);
-  double e0 = potential_energy(model_, ws_.bodies, state.x_W.data());
-  bool fresh = false;
-  while (std::isfinite(res.max_force_N) && res.max_force_N >= config.force_tol_N &&
-         res.steps < config.newton_max_iterations) {
-    if (const StopReason stop = clock_.poll(); stop != StopReason::kNone) {
-      res.advance = stop_result(stop, clock_, state.t_s);
-      return res;
-    }
-    if (!w.factor_valid || w.factor_static || std::abs(g / w.gamma_factored - 1.0) > kGammaChange) {
-      if (!newton_refactor(1.0, g, g * g, state.x_W.data(), state.v_W.data())) break;
-      w.gamma_factored = g;
-      fresh = true;
-    }
-    ++res.steps;
-    ++stats_.newton_iterations;
-    ++stats_.linear_solves;
-    w.rhs = (g * g) * w.force;
-    if (!w.matrix.solve(w.rhs, w.delta)) break;
-    // Backtracking (Armijo) on E along delta, slope dE = -f . delta < 0 (A is SPD).
-    const double f0 = res.max_force_N;
-    const double slope = -w.force.dot(w.delta);
-    double alpha = 2.0;
-    bool taken = false;
-    for (int halving = 0; halving < 30 && !taken; ++halving) {
-      alpha *= 0.5;
-      w.x_new = state.x_W + alpha * w.delta;
-      const double e1 = potential_energy(model_, ws_.bodies, w.x_new.data());
-      compute_net_forces(model_, ws_.bodies, w.x_new.data(), state.v_W.data(), w.rhs.data());
-      ++stats_.force_evals;
-      const double f1 = max_force(w.rhs);
-      const double e_roundoff = 1e-10 * std::abs(e0) + 1e-15;
-      if (e1 <= e0 + 1e-4 * alpha * std::min(slope, 0.0) || (f1 < f0 && e1 <= e0 + e_roundoff)) {
-        state.x_W.swap(w.x_new);
-        w.force.swap(w.rhs);
-        res.max_force_N = f1;
-        e0 = e1;
-        taken = true;
-      }
-    }
-    if (!taken) {
-      if (fresh) break;        // no descent along a fresh direction: not converged
-      w.factor_valid = false;  // an old matrix: a new one at this point
-      continue;
-    }
-    // A damped step: the matrix no longer models this point; a new one next. A full one
-    // keeps it while its rate reaches the tolerance within kMaxPredictedIterations more
-    // solves (the dynamic steps' rule: a factorization costs tens of solves). From the
-    // meshes' pose the first matrix is always replaced: its springs at rest length have
-    // no transverse stiffness, which the sag then gives them.
-    if (alpha < 1.0 || iterations_to_tolerance(res.max_force_N / config.force_tol_N,
-                                               res.max_force_N / f0) > kMaxPredictedIterations)
-      w.factor_valid = false;
-    fresh = false;
-  }
-  if (!std::isfinite(res.max_force_N)) {
-    res.advance =
-        AdvanceResult{RunStatus::kDiverged, "static solve: net force is not finite", state.t_s, -1};
-  }
-  res.converged = res.advance.ok() && res.max_force_N < config.force_tol_N;
-  res.max_speed_mps = 0.0;
-  res.newton_iterations = res.steps;
-  return res;
-}
-
 // The attempt in x_new, v_new becomes the state; the old state becomes BDF2's history.
 void Integrator::implicit_accept(SkinState& state, double h) {
   ImplicitWorkspace& w = *implicit_;
@@ -618,7 +552,6 @@ AdvanceResult Integrator::step_implicit_adaptive(SkinState& state, const BodyMot
 // from the last frame's equilibrium carried with the anchor bodies (AnchorTransport).
 RelaxResult Integrator::solve_static(SkinState& state, const BodyMotion& bodies,
                                      const RelaxConfig& config) {
-  if (config.step_matrix_gamma_s > 0.0) return solve_static_on_step_matrix(state, bodies, config);
   ImplicitWorkspace& w = implicit();
   w.clear_history();
   if (!w.factor_static) w.factor_valid = false;  // the dynamic steps' matrix is not this one

@@ -48,6 +48,7 @@ struct ImplicitWorkspace {
   // The static solve's start: the last solve's skin carried to the new pose.
   AnchorTransport transport;
   AllBodyKinematics bodies_static;  // the poses of the last static solve
+  AllBodyKinematics bodies_n, bodies_prev;  // poses at t_n, t_prev (the predictor)
   bool bodies_static_valid = false;
 };
 

@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <optional>
 #include <stdexcept>
 
@@ -51,20 +50,11 @@ void record_jaw_frame(int k, double t_k, const JawRig& rig, JawStats& stats, Fra
 // The skin's static equilibrium with the bodies at their t = 0 pose (the rig has
 // settled before its clock started), by rest mode's solver at its default tolerances:
 // the run then starts at rest, so its first frames carry no start-up transient.
-// A fixed-step implicit run iterates on its first step's own matrix, which that step
-// then reuses (Integrator::solve_static_on_step_matrix); others on K.
-RelaxResult start_from_rest(const Scene& scene, SkinStepper& skin, BodyMotion& bodies,
-                            SkinState& state) {
+RelaxResult start_from_rest(SkinStepper& skin, BodyMotion& bodies, SkinState& state) {
   bodies.prepare(0.0);
   state.t_s = 0.0;
   RelaxConfig config;
   config.force_tol_N = kStartForceTolN;
-  const IntegratorConfig& ic = scene.integrator;
-  if (method_is_implicit(ic.method) && !ic.adaptive &&
-      scene.skin_backend == SkinBackend::kLattice) {
-    const double frame = 1.0 / scene.fps;  // the first step: the first frame in equal steps
-    config.step_matrix_gamma_s = frame / std::ceil(frame / ic.dt_s - 1e-9);
-  }
   return skin.relax(state, bodies, config);
 }
 
@@ -99,7 +89,7 @@ SimulationResult simulate(const Scene& scene, FrameSink* sink) {
   SimulationResult result;
   if (rig) result.jaw.emplace();
   if (integrator && scene.start_at_rest) {
-    result.start_rest = start_from_rest(scene, *integrator, *bodies, state);
+    result.start_rest = start_from_rest(*integrator, *bodies, state);
     if (!result.start_rest->converged) result.outcome = start_rest_failure(*result.start_rest);
   }
   const int frames = scene.frame_count();

@@ -131,10 +131,6 @@ struct RelaxConfig {
   double force_tol_N = 1e-4;       ///< ... and every net force is smaller, N (both solvers)
   long long max_steps = 20000;     ///< relax: pseudo-time steps per frame, > 0
   int newton_max_iterations = 50;  ///< newton: iterations per frame, > 0
-  /// newton, > 0: iterate on the implicit step's own matrix M + gamma D + gamma^2 K at
-  /// this gamma (s) instead of on K, and leave its factorization for the steps that
-  /// follow (a start from rest: solve_static_on_step_matrix). 0: on K.
-  double step_matrix_gamma_s = 0.0;
 };
 
 struct ImplicitWorkspace;
@@ -163,15 +159,6 @@ class Integrator {
   /// every net force is below config.force_tol_N; velocities are set to 0. steps counts
   /// Newton iterations; never loops past config.newton_max_iterations.
   RelaxResult solve_static(SkinState& state, const BodyMotion& bodies, const RelaxConfig& config);
-  /// The same equilibrium by modified Newton on the step matrix A = M + g D + g^2 K
-  /// (g = config.step_matrix_gamma_s): x += A^-1 g^2 f(x), with a backtracking line
-  /// search on the potential energy. A is positive definite whatever the clamp drops
-  /// (M > 0), so no shift or exact-Hessian logic is needed; a mode of stiffness k and
-  /// mass m contracts by m / (m + g^2 k) per iteration, fast on a skin anchored
-  /// everywhere; and the first implicit step of g reuses the factorization instead of
-  /// making its own. Velocities are set to 0.
-  RelaxResult solve_static_on_step_matrix(SkinState& state, const BodyMotion& bodies,
-                                          const RelaxConfig& config);
 
   const StepStats& stats() const { return stats_; }
   const ActiveSet& active_set() const { return active_; }

@@ -99,10 +99,10 @@ struct Scene {
 /// the bundled rig's closing of its 0.25 mm start gap (about 20 ms).
 inline constexpr double kStartSettleS = 0.2;
 
-/// The largest net force per node the start's equilibrium leaves, N: on the bundled
-/// face (node stiffness about 400 N/m) a few micrometres, nothing against the 0.1 mm a
-/// run is asked to hold, and one factorization less than rest mode's 1e-4 N.
-inline constexpr double kStartForceTolN = 1e-3;
+/// The largest net force per node the start's equilibrium leaves, N (rest mode's
+/// default): on eat.json the start is then within 0.002 mm RMS of the equilibrium
+/// solved to 1e-8 N, where 1e-3 N leaves 0.013 mm.
+inline constexpr double kStartForceTolN = 1e-4;
 
 /// Reads and validates a scene file. Throws InputError naming the file, the key path
 /// and the problem.
