@@ -2,8 +2,10 @@
 
 #include <cholmod.h>
 #include <dlfcn.h>
+#include <sys/mman.h>
 
 #include <atomic>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
@@ -15,12 +17,31 @@ namespace {
 // CHOLMOD allocates through SuiteSparse_config's function pointers, not operator new:
 // counted here so that the no-allocation tests see CHOLMOD's memory too.
 std::atomic<long long> g_allocations{0};
+
+// Blocks of at least kHugeBlock bytes (the factor's values, 12 MB on the default face)
+// start on a 2 MiB boundary and are marked for transparent huge pages, so that their
+// first touch, in the first factorization, costs one page fault per 2 MiB instead of
+// one per 4 KiB: on this VM a fault is expensive, and the 4 KiB ones were about half of
+// the first factorization. Freed with free() like the others (aligned_alloc's memory).
+constexpr size_t kHugePage = size_t{2} << 20;
+constexpr size_t kHugeBlock = size_t{4} << 20;
+void* huge_page_block(size_t n) {
+  const size_t size = (n + kHugePage - 1) / kHugePage * kHugePage;
+  void* p = std::aligned_alloc(kHugePage, size);
+  if (p != nullptr) madvise(p, size, MADV_HUGEPAGE);  // advice only: failure is harmless
+  return p;
+}
 void* counting_malloc(size_t n) {
   ++g_allocations;
-  return std::malloc(n);
+  return n >= kHugeBlock ? huge_page_block(n) : std::malloc(n);
 }
 void* counting_calloc(size_t n, size_t size) {
   ++g_allocations;
+  if (size != 0 && n <= SIZE_MAX / size && n * size >= kHugeBlock) {
+    void* p = huge_page_block(n * size);
+    if (p != nullptr) std::memset(p, 0, n * size);
+    return p;
+  }
   return std::calloc(n, size);
 }
 void* counting_realloc(void* p, size_t n) {
