@@ -728,6 +728,38 @@ TEST(Implicit, SkinCarriedByItsBodyIsPredictedExactly) {
   }
 }
 
+// A node on a zero-rest anchor (k) to a jaw that starts translating at t = 0, node
+// damping c: the system is linear, so one step has a closed form. From a past at rest
+// (begin_at_rest: x_prev = x_0, v_prev = 0) BDF2's first step of h uses its own weights,
+// x_hat = x_0, v_hat = 0, gamma = 2h/3:
+//   m (x_1 - x_0) / gamma = -gamma k (x_1 - p_1) - c (x_1 - x_0),
+// where without that past it would be a backward Euler step (gamma = h).
+TEST(Implicit, Bdf2FromARestThatHasLastedTakesItsOwnFirstStep) {
+  const double mass = 1e-3, k = 50.0, c = 0.01, h = 0.02;
+  SkinModel m;
+  m.mass_kg.push_back(mass);
+  m.anchors.push_back(Anchor{0, BodyId::kMandible, Vec3::Zero(), 0.0, k, 0.0});
+  m.node_damping = c;
+  finalize_skin_model(m);
+  SinusoidalMotionSpec spec;
+  spec.translation_W = Vec3(0.0, 0.01, 0.0);
+  spec.frequency_hz = 1.0;
+  SinusoidalMotion jaw(spec);
+  for (bool at_rest : {true, false}) {
+    IntegratorConfig cfg = implicit_config(Method::kBdf2, h);
+    Integrator integ(m, cfg);
+    SkinState s = state_at(0.0, 0.0);
+    integ.reset(s);
+    if (at_rest) integ.begin_at_rest(s);
+    jaw.prepare(h);
+    ASSERT_TRUE(integ.advance_to(s, jaw, h).ok());
+    const double p1 = 0.01 * std::sin(2.0 * M_PI * h);
+    const double gamma = at_rest ? 2.0 * h / 3.0 : h;
+    const double x1 = gamma * k * p1 / (mass / gamma + gamma * k + c);
+    EXPECT_NEAR(s.x(0).y(), x1, 1e-12 * std::abs(x1) + 1e-15) << (at_rest ? "at rest" : "BE");
+  }
+}
+
 TEST(Implicit, FixedStepNewtonFailureEndsTheRunWithItsReason) {
   SkinState s;
   const SkinModel m = crumpled_grid(s);

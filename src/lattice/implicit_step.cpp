@@ -218,7 +218,11 @@ bool Integrator::implicit_attempt_once(const SkinState& state, const BodyMotion&
   if (!config_.adaptive && w.has_previous) {
     const double omega = h / (state.t_s - w.t_prev);
     bodies.kinematics(state.t_s, w.bodies_n);
-    bodies.kinematics(w.t_prev, w.bodies_prev);
+    if (w.history_at_rest) {
+      w.bodies_prev = w.bodies_n;  // the bodies were where they are now
+    } else {
+      bodies.kinematics(w.t_prev, w.bodies_prev);
+    }
     w.x_pred = state.x_W;
     w.transport.apply(w.bodies_n, ws_.bodies, w.x_pred.data());
     w.x_trial = w.x_prev;
@@ -448,6 +452,7 @@ void Integrator::implicit_accept(SkinState& state, double h) {
   state.v_W.swap(w.v_new);
   w.t_prev = state.t_s;
   w.has_previous = true;
+  w.history_at_rest = false;
   state.t_s += h;
   w.t_n = state.t_s;
   w.x_n = state.x_W;
@@ -550,6 +555,18 @@ AdvanceResult Integrator::step_implicit_adaptive(SkinState& state, const BodyMot
 // tolerance, the next iteration refactors. When it does not lower the force, the step is
 // dropped and K is made at the current point, with the line search. Each frame starts
 // from the last frame's equilibrium carried with the anchor bodies (AnchorTransport).
+void Integrator::begin_at_rest(const SkinState& state) {
+  if (!method_is_implicit(config_.method)) return;
+  ImplicitWorkspace& w = implicit();
+  w.x_prev = state.x_W;
+  w.v_prev.setZero();
+  w.t_prev = state.t_s - config_.dt_s;
+  w.x_n = state.x_W;
+  w.t_n = state.t_s;
+  w.has_previous = true;
+  w.history_at_rest = true;
+}
+
 RelaxResult Integrator::solve_static(SkinState& state, const BodyMotion& bodies,
                                      const RelaxConfig& config) {
   ImplicitWorkspace& w = implicit();

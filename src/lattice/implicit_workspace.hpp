@@ -14,6 +14,7 @@ struct ImplicitWorkspace {
   ImplicitWorkspace(const SkinModel& model, LinearSolverKind kind);
   void clear_history() {
     has_previous = false;
+    history_at_rest = false;
     t_n = -1.0;
   }
 
@@ -31,9 +32,10 @@ struct ImplicitWorkspace {
   bool secants_applied = false;  // some solve of the attempt used a pair
   Eigen::VectorXd secant_s, secant_y, secant_work;
   double t_prev = 0.0;
-  double t_n = -1.0;          // time of x_n; < 0: no history
-  bool has_previous = false;  // x_prev, v_prev, t_prev hold the step before t_n
-  double h_last = 0.0;        // the last accepted step
+  double t_n = -1.0;             // time of x_n; < 0: no history
+  bool has_previous = false;     // x_prev, v_prev, t_prev hold the step before t_n
+  bool history_at_rest = false;  // ... and are x_n at rest (Integrator::begin_at_rest)
+  double h_last = 0.0;           // the last accepted step
   // Factorization reuse (the rule in implicit_step.cpp).
   bool factor_valid = false;
   bool factor_static = false;  // the factorization is the static solve's K + mu M
@@ -47,7 +49,7 @@ struct ImplicitWorkspace {
   double omega2_bound = 0.0;  // Gershgorin's omega_max^2, 1/s^2 (the static solve's mu scale)
   // The static solve's start: the last solve's skin carried to the new pose.
   AnchorTransport transport;
-  AllBodyKinematics bodies_static;  // the poses of the last static solve
+  AllBodyKinematics bodies_static;          // the poses of the last static solve
   AllBodyKinematics bodies_n, bodies_prev;  // poses at t_n, t_prev (the predictor)
   bool bodies_static_valid = false;
 };

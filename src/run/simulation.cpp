@@ -90,7 +90,11 @@ SimulationResult simulate(const Scene& scene, FrameSink* sink) {
   if (rig) result.jaw.emplace();
   if (integrator && scene.start_at_rest) {
     result.start_rest = start_from_rest(*integrator, *bodies, state);
-    if (!result.start_rest->converged) result.outcome = start_rest_failure(*result.start_rest);
+    if (result.start_rest->converged) {
+      integrator->begin_at_rest(state);
+    } else {
+      result.outcome = start_rest_failure(*result.start_rest);
+    }
   }
   const int frames = scene.frame_count();
   AllBodyKinematics kinematics;

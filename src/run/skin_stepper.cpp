@@ -2,8 +2,8 @@
 
 #include "jawsim/run/skin_stepper.hpp"
 
-#include "jawsim/bullet/bullet_skin.hpp"
 #include "jawsim/base/errors.hpp"
+#include "jawsim/bullet/bullet_skin.hpp"
 
 namespace jawsim {
 
@@ -21,6 +21,7 @@ class IntegratorStepper final : public SkinStepper {
                     const RelaxConfig& config) override {
     return integrator_.relax(state, bodies, config);
   }
+  void begin_at_rest(const SkinState& state) override { integrator_.begin_at_rest(state); }
   const StepStats& stats() const override { return integrator_.stats(); }
   const char* scheme() const override { return method_name(integrator_.config().method); }
 

@@ -144,6 +144,13 @@ class Integrator {
   /// Sets the divergence centre and default radius from the initial state.
   void reset(const SkinState& initial);
 
+  /// Declares that `state` (a static equilibrium, velocities zero, with the bodies at
+  /// rest) has been at rest since long before state.t_s: BDF2's first step then takes
+  /// that constant past as its history (x_prev = x, v_prev = 0, one dt_s back) instead of
+  /// starting with a backward Euler step, which would need a factorization of its own.
+  /// No effect on the explicit methods.
+  void begin_at_rest(const SkinState& state);
+
   /// Integrates state from state.t_s to exactly t_end_s (the last step is cut to
   /// land on it). Allocates nothing.
   AdvanceResult advance_to(SkinState& state, const BodyMotion& bodies, double t_end_s);

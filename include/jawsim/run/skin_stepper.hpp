@@ -21,6 +21,9 @@ class SkinStepper {
   /// Rest mode: relaxes with the bodies frozen at state.t_s.
   virtual RelaxResult relax(SkinState& state, const BodyMotion& bodies,
                             const RelaxConfig& config) = 0;
+  /// The state is a rest that has lasted (Integrator::begin_at_rest); a backend without
+  /// a use for it ignores it.
+  virtual void begin_at_rest(const SkinState& state) { (void)state; }
   virtual const StepStats& stats() const = 0;
   /// The scheme that integrates: "euler", "midpoint", "rk4" or kBulletSchemeName.
   virtual const char* scheme() const = 0;
