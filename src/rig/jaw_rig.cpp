@@ -222,8 +222,28 @@ struct JawRig::Impl {
 
 namespace {
 
+/// Bullet's pools for the rig's world, sized from its teeth. The default configuration
+/// pools 4096 persistent manifolds and 4096 collision algorithms (about 9 MB in
+/// double precision), and its constructor links every element into a free list, so a
+/// fresh process faults in every page of them: about 20 ms of a rig-only run's CPU on
+/// this VM for pools the rig never fills. Contact between the arches makes at most one
+/// manifold and one child algorithm per (upper, lower) tooth pair, plus the arch
+/// pair's compound algorithm; the slack covers the food's soft-rigid algorithms. A pool
+/// that ran dry would fall back to the heap (Bullet's default dispatcher flags): the
+/// same contacts, only slower. The results do not depend on the pool (tools/
+/// rig_speed.py --identical: every bundled jaw scene's jaw.csv, food.csv and
+/// bodies.csv byte for byte as with the default pools).
+btDefaultCollisionConstructionInfo pool_sizes(const JawGeometry& g) {
+  constexpr int kSlack = 64;
+  const int pairs = static_cast<int>(g.upper_teeth.size() * g.lower_teeth.size());
+  btDefaultCollisionConstructionInfo info;
+  info.m_defaultMaxPersistentManifoldPoolSize = pairs + kSlack;
+  info.m_defaultMaxCollisionAlgorithmPoolSize = pairs + kSlack;
+  return info;
+}
+
 /// The world the spec asks for, built into the Impl's owners.
-btDiscreteDynamicsWorld& make_world(const JawBulletSpec& b,
+btDiscreteDynamicsWorld& make_world(const JawBulletSpec& b, const JawGeometry& g,
                                     std::unique_ptr<btDefaultCollisionConfiguration>& config,
                                     std::unique_ptr<btCollisionDispatcher>& dispatcher,
                                     btDbvtBroadphase& broadphase,
@@ -231,14 +251,14 @@ btDiscreteDynamicsWorld& make_world(const JawBulletSpec& b,
                                     std::unique_ptr<btSequentialImpulseConstraintSolver>& solver,
                                     std::unique_ptr<btDiscreteDynamicsWorld>& world) {
   if (!b.deformable_world) {
-    config = std::make_unique<btDefaultCollisionConfiguration>();
+    config = std::make_unique<btDefaultCollisionConfiguration>(pool_sizes(g));
     dispatcher = std::make_unique<btCollisionDispatcher>(config.get());
     solver = std::make_unique<btSequentialImpulseConstraintSolver>();
     world = std::make_unique<btDiscreteDynamicsWorld>(dispatcher.get(), &broadphase, solver.get(),
                                                       config.get());
     return *world;
   }
-  config = std::make_unique<btSoftBodyRigidBodyCollisionConfiguration>();
+  config = std::make_unique<btSoftBodyRigidBodyCollisionConfiguration>(pool_sizes(g));
   dispatcher = std::make_unique<btCollisionDispatcher>(config.get());
   deformable = std::make_unique<btDeformableBodySolver>();
   auto constraint = std::make_unique<btDeformableMultiBodyConstraintSolver>();
@@ -258,16 +278,21 @@ btDiscreteDynamicsWorld& make_world(const JawBulletSpec& b,
   return *world;
 }
 
+/// The spec's geometry; throws std::invalid_argument when it has none.
+const JawGeometry* require_geometry(const JawRigSpec& s) {
+  if (!s.geometry) throw std::invalid_argument("JawRig: the spec has no geometry");
+  return s.geometry.get();
+}
+
 }  // namespace
 
 JawRig::Impl::Impl(const JawRigSpec& s, double frame_period_s)
     : spec(s),
       trajectory(s.motion),
-      world(make_world(s.bullet, collision_config, dispatcher, broadphase, deformable_solver,
-                       solver, world_owner)) {
+      world(make_world(s.bullet, *require_geometry(s), collision_config, dispatcher, broadphase,
+                       deformable_solver, solver, world_owner)) {
   if (spec.bullet.deformable_world)
     deformable_world = static_cast<btDeformableMultiBodyDynamicsWorld*>(&world);
-  if (!spec.geometry) throw std::invalid_argument("JawRig: the spec has no geometry");
   if (!(frame_period_s > 0.0)) throw std::invalid_argument("JawRig: frame period must be > 0");
   // The largest step <= dt_s dividing the frame period: frames land on steps.
   const long long per_frame =
