@@ -13,6 +13,8 @@ function(jawsim_add_test name)
 endfunction()
 
 jawsim_add_test(test_forces test_forces.cpp)
+# append_g17 against snprintf("%.17g") (jawsim/base/g17.hpp).
+jawsim_add_test(test_g17 test_g17.cpp)
 jawsim_add_test(test_integrators test_integrators.cpp)
 jawsim_add_test(test_implicit test_implicit.cpp)
 jawsim_add_test(test_rest_mode test_rest_mode.cpp)

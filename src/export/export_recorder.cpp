@@ -1,5 +1,7 @@
 #include "jawsim/export/export_recorder.hpp"
 
+#include "jawsim/base/g17.hpp"
+
 #include "jawsim/base/output_file.hpp"
 
 #include <Eigen/Geometry>
@@ -168,14 +170,31 @@ void ExportRecorder::write_body_files(const fs::path& dir) const {
   obj.write(
       "# jawsim rig parts at X_WB = identity (m, head frame); skull and upper_teeth ride "
       "the skull, mandible and lower_teeth the mandible (bodies.csv)\n");
+  // Formatted into one buffer by append_g17 (the bytes of "%.17g", a fifth of the cost).
+  std::string text;
   int base = 1;
   for (const RigidPart& p : parts_) {
-    obj.print("o %s\n", p.name.c_str());
-    for (const Vec3& v : p.p_B) obj.print("v %.17g %.17g %.17g\n", v.x(), v.y(), v.z());
-    for (const auto& t : p.triangles)
-      obj.print("f %d %d %d\n", t[0] + base, t[1] + base, t[2] + base);
+    text.reserve(text.size() + p.p_B.size() * (4 + 3 * kG17MaxChars) + p.triangles.size() * 24);
+    text += "o " + p.name + "\n";
+    for (const Vec3& v : p.p_B) {
+      text += 'v';
+      for (int i = 0; i < 3; ++i) {
+        text += ' ';
+        append_g17(text, v[i]);
+      }
+      text += '\n';
+    }
+    for (const auto& t : p.triangles) {
+      text += 'f';
+      for (int i = 0; i < 3; ++i) {
+        text += ' ';
+        append_int(text, t[static_cast<std::size_t>(i)] + base);
+      }
+      text += '\n';
+    }
     base += static_cast<int>(p.p_B.size());
   }
+  obj.write(text);
   obj.close();
   OutputFile csv(dir / kBodiesCsv);
   csv.write(kBodiesCsvHeader);

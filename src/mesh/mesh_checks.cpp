@@ -52,15 +52,17 @@ void check_triangles(const std::vector<Vec3>& vertices,
       if (v < 0 || v >= n)
         fail(origin, "triangle " + std::to_string(k) + " names a vertex that does not exist");
     }
-    // Corners by position: loaders renumber vertices and triangles.
-    const std::string corners =
-        point(vertices[t[0]]) + ", " + point(vertices[t[1]]) + ", " + point(vertices[t[2]]);
+    // Corners by position (loaders renumber vertices and triangles), formatted only for
+    // the message: three snprintf calls per triangle were most of a face load's checks.
+    auto corners = [&] {
+      return point(vertices[t[0]]) + ", " + point(vertices[t[1]]) + ", " + point(vertices[t[2]]);
+    };
     if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
-      fail(origin, "a triangle uses one vertex twice: " + corners);
+      fail(origin, "a triangle uses one vertex twice: " + corners());
     const Vec3 twice_area =
         (vertices[t[1]] - vertices[t[0]]).cross(vertices[t[2]] - vertices[t[0]]);
     if (twice_area.squaredNorm() <= min_twice_area * min_twice_area)
-      fail(origin, "a triangle has zero area (degenerate): " + corners);
+      fail(origin, "a triangle has zero area (degenerate): " + corners());
   }
 }
 

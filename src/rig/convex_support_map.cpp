@@ -33,8 +33,10 @@ ConvexSupportMap::ConvexSupportMap(std::vector<Vec3> p,
   neighbours_.resize(static_cast<std::size_t>(first_.back()));
   std::vector<int> fill(first_.begin(), first_.end() - 1);
   for (const auto& [a, b] : edges) {
-    neighbours_[static_cast<std::size_t>(fill[static_cast<std::size_t>(a)]++)] = b;
-    neighbours_[static_cast<std::size_t>(fill[static_cast<std::size_t>(b)]++)] = a;
+    neighbours_[static_cast<std::size_t>(fill[static_cast<std::size_t>(a)]++)] = {
+        p_[static_cast<std::size_t>(b)], b};
+    neighbours_[static_cast<std::size_t>(fill[static_cast<std::size_t>(b)]++)] = {
+        p_[static_cast<std::size_t>(a)], a};
   }
   // The start table: the scan's answer through each cell's centre.
   start_.resize(6 * kCells * kCells);
@@ -68,13 +70,13 @@ int ConvexSupportMap::climb(const Vec3& d, int start) const {
   double best_dot = d.dot(p_[static_cast<std::size_t>(best)]);
   for (;;) {  // each move raises best_dot strictly: no vertex is visited twice
     int next = best;
-    for (int k = first_[static_cast<std::size_t>(best)];
-         k < first_[static_cast<std::size_t>(best) + 1]; ++k) {
-      const int j = neighbours_[static_cast<std::size_t>(k)];
-      const double v = d.dot(p_[static_cast<std::size_t>(j)]);
+    const Neighbour* nb = neighbours_.data() + first_[static_cast<std::size_t>(best)];
+    const Neighbour* const end = neighbours_.data() + first_[static_cast<std::size_t>(best) + 1];
+    for (; nb != end; ++nb) {
+      const double v = d.dot(nb->p);
       if (v > best_dot) {
         best_dot = v;
-        next = j;
+        next = nb->index;
       }
     }
     if (next == best) return best;

@@ -18,6 +18,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -202,6 +203,13 @@ struct JawRig::Impl {
   std::unique_ptr<btGeneric6DofSpring2Constraint> joint;
 
   std::vector<StepRecord> ring;  // sized once; step k lives at k % size
+  /// teeth_gap_m()'s (upper, lower) tooth pairs with their box distance, mm; reserved
+  /// for every pair once, so a query allocates nothing.
+  struct GapPair {
+    double bound;
+    int i, j;
+  };
+  mutable std::vector<GapPair> gap_pairs;
   Vec3 torque_W = Vec3::Zero(), force_W = Vec3::Zero();
   MandibleLoad* load = nullptr;
 
@@ -304,6 +312,8 @@ JawRig::Impl::Impl(const JawRigSpec& s, double frame_period_s)
   world.getSolverInfo().m_numIterations = spec.bullet.solver_iterations;
   build_bodies();
   build_joint();
+  gap_pairs.reserve(static_cast<std::size_t>(upper.compound->getNumChildShapes()) *
+                    static_cast<std::size_t>(lower.compound->getNumChildShapes()));
   if (spec.settle_s > 0.0) settle(spec.settle_s);
   record();
 }
@@ -500,23 +510,33 @@ double JawRig::teeth_gap_m() const {
   const btCompoundShape& lo = *m.lower.compound;
   const btTransform& X_WS = m.skull->getCenterOfMassTransform();
   const btTransform& X_WC = m.mandible->getCenterOfMassTransform();
-  double best = std::numeric_limits<double>::infinity();  // Bullet units (mm)
+  // Every pair's box distance first, nearest first: boxes hold the margins too, so
+  // boxes apart by d > 0 hold hulls at least d apart, which cannot beat a best below
+  // d, and once the nearest pairs have set the best the rest are skipped unseen
+  // (overlapping boxes, bound 0, bound nothing and are always measured). The minimum
+  // over the pairs measured is the one the pair-by-pair loop found, at a third of the
+  // GJK queries late in a chewing cycle (BM_RigTeethGap).
+  std::vector<Impl::GapPair>& pairs = m.gap_pairs;
+  pairs.clear();
   for (int i = 0; i < up.getNumChildShapes(); ++i) {
-    const btTransform X_WU = X_WS * up.getChildTransform(i);
-    const auto& a = static_cast<const btConvexShape&>(*up.getChildShape(i));
     btVector3 min_a, max_a;
-    a.getAabb(X_WU, min_a, max_a);
+    up.getChildShape(i)->getAabb(X_WS * up.getChildTransform(i), min_a, max_a);
     for (int j = 0; j < lo.getNumChildShapes(); ++j) {
-      const btTransform X_WL = X_WC * lo.getChildTransform(j);
-      const auto& b = static_cast<const btConvexShape&>(*lo.getChildShape(j));
       btVector3 min_b, max_b;
-      b.getAabb(X_WL, min_b, max_b);
-      // Boxes hold the margins too: apart by d > 0, the hulls are at least d apart
-      // and cannot beat a best below d. Overlapping boxes bound nothing.
-      const double bound = aabb_distance(min_a, max_a, min_b, max_b);
-      if (bound > 0.0 && bound >= best) continue;
-      best = std::min(best, convex_distance(a, X_WU, b, X_WL));
+      lo.getChildShape(j)->getAabb(X_WC * lo.getChildTransform(j), min_b, max_b);
+      pairs.push_back({aabb_distance(min_a, max_a, min_b, max_b), i, j});
     }
+  }
+  std::sort(pairs.begin(), pairs.end(), [](const Impl::GapPair& p, const Impl::GapPair& q) {
+    return p.bound < q.bound || (p.bound == q.bound && (p.i < q.i || (p.i == q.i && p.j < q.j)));
+  });
+  double best = std::numeric_limits<double>::infinity();  // Bullet units (mm)
+  for (const Impl::GapPair& p : pairs) {
+    if (p.bound > 0.0 && p.bound >= best) break;  // sorted: so are all that follow
+    best = std::min(best, convex_distance(static_cast<const btConvexShape&>(*up.getChildShape(p.i)),
+                                          X_WS * up.getChildTransform(p.i),
+                                          static_cast<const btConvexShape&>(*lo.getChildShape(p.j)),
+                                          X_WC * lo.getChildTransform(p.j)));
   }
   return best / kL;
 }

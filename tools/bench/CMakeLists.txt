@@ -12,3 +12,8 @@ jawsim_target_defaults(bench_mesh_import)
 add_executable(bench_face_solver bench_face_solver.cpp)
 target_link_libraries(bench_face_solver PRIVATE jawsim_all benchmark::benchmark)
 jawsim_target_defaults(bench_face_solver)
+
+# The jaw rig on chew.json's motion: build, tooth hulls, the 1632 Bullet steps, the gap query.
+add_executable(bench_rig bench_rig.cpp)
+target_link_libraries(bench_rig PRIVATE jawsim_all benchmark::benchmark)
+jawsim_target_defaults(bench_rig)

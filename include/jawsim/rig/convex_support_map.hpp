@@ -49,10 +49,18 @@ class ConvexSupportMap {
   /// largest component, then the other two components over |d_a| in kCells bins.
   static int cell(const Vec3& d);
 
+  /// A neighbour of a vertex with its position copied beside its index, so a climb
+  /// step reads one contiguous run of memory instead of gathering p_ through indices
+  /// (the same products in the same order: the same answers, bit for bit).
+  struct Neighbour {
+    Vec3 p;
+    int index;
+  };
+
   std::vector<Vec3> p_;
   std::vector<int> start_;  // best vertex per cell, 6 kCells^2
-  std::vector<int> first_;  // neighbours of i: nb_[first_[i] .. first_[i + 1])
-  std::vector<int> neighbours_;
+  std::vector<int> first_;  // neighbours of i: neighbours_[first_[i] .. first_[i + 1])
+  std::vector<Neighbour> neighbours_;
 };
 
 /// The convex hull of `points` shrunk by `shrink` (in their unit; never by more than a
