@@ -457,6 +457,57 @@ TEST_P(MeshContact, ClosingPastContactStopsOnTheTeeth) {
 // The default servos, and ten times stronger ones (30 N m: about 300 N on the molars).
 INSTANTIATE_TEST_SUITE_P(Strength, MeshContact, ::testing::Values(1.0, 10.0));
 
+// jaw.bullet.solver_residual ends the solver's iterations once no row changes by more
+// than its root (Bullet's units). Closing the bundled teeth past contact and pressing
+// (the case the iterations are for): the largest penetration and the pose at the end,
+// for a solver run to its cap, and for residuals that end it early.
+struct Pressed {
+  double min_gap_m = 1.0;
+  Iso3 X_SM = Iso3::Identity();
+};
+Pressed close_and_press(int iterations, double residual) {
+  JawRigSpec spec = mesh_rig();
+  spec.bullet.dt_s = 1.0 / 300.0;
+  spec.bullet.solver_iterations = iterations;
+  spec.bullet.solver_residual = residual;
+  spec.motion = keyframe_motion({key(0.0, kOpening, 8.0 * kDeg), key(0.15, kOpening, -2.0 * kDeg)});
+  JawRig rig(spec, 1.0 / 60.0);
+  Pressed p;
+  step_each(rig, 0.3,
+            [&](const JawRig& r) { p.min_gap_m = std::min(p.min_gap_m, r.teeth_gap_m()); });
+  p.X_SM = rig.mandible_pose();
+  return p;
+}
+double pose_distance_m(const Iso3& a, const Iso3& b) {
+  // The largest displacement of the lower incisors and the condyles between the poses.
+  double d = 0.0;
+  for (const Vec3& p : {Vec3(0.0, -0.041, 0.084), Vec3(0.05, 0.0, 0.0), Vec3(-0.05, 0.0, 0.0)})
+    d = std::max(d, (a * p - b * p).norm());
+  return d;
+}
+
+TEST(SolverResidual, EndsTheIterationsEarlyAndAFineOneKeepsTheConvergedContact) {
+  if (!bundled_meshes_exist()) GTEST_SKIP() << "assets/meshes not generated";
+  const Pressed converged = close_and_press(400, 0.0);
+  // A residual no iteration can miss stops the solver after its first: one sweep of
+  // the rows leaves the press unresolved, so the teeth sink in further.
+  const Pressed one_sweep = close_and_press(400, 1e30);
+  const Pressed one_iteration = close_and_press(1, 0.0);
+  EXPECT_EQ(pose_distance_m(one_sweep.X_SM, one_iteration.X_SM), 0.0);
+  EXPECT_EQ(one_sweep.min_gap_m, one_iteration.min_gap_m);
+  EXPECT_LT(one_sweep.min_gap_m, converged.min_gap_m - 1e-6);
+  // A residual of 1 (mm/s)^2 with up to 200 iterations ends early yet stays at the
+  // converged solution's contact: within 1 um of its penetration, 3 um of its pose.
+  const Pressed early = close_and_press(200, 1.0);
+  EXPECT_NEAR(early.min_gap_m, converged.min_gap_m, 1e-6);
+  EXPECT_LT(pose_distance_m(early.X_SM, converged.X_SM), 3e-6);
+  std::printf(
+      "[ jaw rig ] pressed teeth, min gap (mm): converged %.5f, residual 1 %.5f, one "
+      "sweep %.5f; pose residual 1 vs converged %.3g mm\n",
+      converged.min_gap_m / kMm, early.min_gap_m / kMm, one_sweep.min_gap_m / kMm,
+      pose_distance_m(early.X_SM, converged.X_SM) / kMm);
+}
+
 // ---------------------------------------------------------------------------
 // Interpolation between Bullet steps.
 

@@ -4,13 +4,13 @@
 
 #include "jaw_test_support.hpp"
 
-#include "jawsim/base/install_paths.hpp"
 #include "jawsim/base/errors.hpp"
+#include "jawsim/base/install_paths.hpp"
 #include "jawsim/rig/jaw_motion.hpp"
 #include "jawsim/rig/mass_properties.hpp"
 #include "jawsim/run/runner.hpp"
-#include "jawsim/scene/scene.hpp"
 #include "jawsim/run/simulation.hpp"
+#include "jawsim/scene/scene.hpp"
 
 #include <gtest/gtest.h>
 
@@ -270,6 +270,8 @@ TEST(JawSceneErrors, EachValidationNamesKeyAndProblem) {
       {"/jaw/bullet/dt_s", 0.05, "s.json: jaw.bullet.dt_s: must be at most 0.01 s, got 0.05"},
       {"/jaw/bullet/solver_iterations", 0,
        "s.json: jaw.bullet.solver_iterations: must be in [1, 10000], got 0"},
+      {"/jaw/bullet/solver_residual", -1,
+       "s.json: jaw.bullet.solver_residual: must be >= 0, got -1"},
       {"/jaw/bullet/margin_m", 0.01,
        "s.json: jaw.bullet.margin_m: must be at most 0.002 m, got 0.01"},
       {"/jaw/bullet/margin_m", 0, "s.json: jaw.bullet.margin_m: must be > 0, got 0"},

@@ -310,6 +310,7 @@ JawRig::Impl::Impl(const JawRigSpec& s, double frame_period_s)
 
   world.setGravity(to_bt(spec.gravity_W * kL));
   world.getSolverInfo().m_numIterations = spec.bullet.solver_iterations;
+  world.getSolverInfo().m_leastSquaresResidualThreshold = spec.bullet.solver_residual;
   build_bodies();
   build_joint();
   gap_pairs.reserve(static_cast<std::size_t>(upper.compound->getNumChildShapes()) *

@@ -26,7 +26,8 @@
 //              "condylar_guidance": {"enabled": true, "hinge_deg": 12,
 //                                    "glide_mm_per_deg": 0.4, "incline_deg": 40,
 //                                    "blend_deg": 2}},
-//   "bullet": {"dt_s": 0.001, "solver_iterations": 50, "margin_m": 0.0003, "friction": 0.1}
+//   "bullet": {"dt_s": 0.001, "solver_iterations": 50, "solver_residual": 0, "margin_m": 0.0003,
+//              "friction": 0.1}
 // }
 // Gapes in mm are the displacement of the incisal point (with guidance); a chew's
 // lateral_mm is the lateral shift of the incisal point, bennett_mm of it by the
@@ -220,11 +221,12 @@ JawServoSpec read_servo(const JsonReader& r) {
 }
 
 JawBulletSpec read_bullet(const JsonReader& r) {
-  r.expect_object({"dt_s", "solver_iterations", "margin_m", "friction"});
+  r.expect_object({"dt_s", "solver_iterations", "solver_residual", "margin_m", "friction"});
   JawBulletSpec b;
   b.dt_s = r.number("dt_s", b.dt_s, Range::kPositive);
   if (b.dt_s > 0.01) r.at("dt_s").fail("must be at most 0.01 s, got " + str(b.dt_s));
   b.solver_iterations = r.integer("solver_iterations", b.solver_iterations, 1, 10000);
+  b.solver_residual = r.number("solver_residual", b.solver_residual, Range::kNonNegative);
   b.margin_m = r.number("margin_m", b.margin_m, Range::kPositive);
   if (b.margin_m > 0.002) r.at("margin_m").fail("must be at most 0.002 m, got " + str(b.margin_m));
   b.friction = r.number("friction", b.friction, Range::kNonNegative);

@@ -45,6 +45,13 @@ struct JawBulletSpec {
   /// output frame period, so every frame falls on a Bullet step.
   double dt_s = 1e-3;
   int solver_iterations = 50;
+  /// Early end of the solver's iterations (Bullet's btContactSolverInfo::
+  /// m_leastSquaresResidualThreshold): the sequential-impulse solver stops before
+  /// solver_iterations once, in one iteration, no constraint row's velocity changed by
+  /// more than sqrt(solver_residual). In the rig's Bullet units: (mm/s)^2 on linear rows
+  /// (tooth contacts, their friction, the joint's translations), (rad/s)^2 on angular
+  /// rows (the joint's rotations). >= 0; 0 (default) runs every iteration, as before.
+  double solver_residual = 0.0;
   /// Collision margin of every tooth hull, m. Hulls are shrunk by it first
   /// (btConvexHullComputer), so hull + margin is the tooth's surface with edges
   /// rounded by the margin radius and contact happens at the tooth surface.
