@@ -145,15 +145,22 @@ double aabb_distance(const btVector3& min_a, const btVector3& max_a, const btVec
 }
 
 /// Signed distance between two convex shapes (GJK; EPA depth, negative, on overlap).
+/// With a finite `beyond`, GJK may stop as soon as its lower bound shows the shapes
+/// farther apart than that (Bullet's maximum distance, on the hulls inside their
+/// margins) and then returns its estimate so far, which is above `beyond` too; a pair
+/// nearer than `beyond` never meets that exit and gets the converged distance, the
+/// same as with no bound (an estimate only falls toward the true distance).
 double convex_distance(const btConvexShape& a, const btTransform& X_WA, const btConvexShape& b,
-                       const btTransform& X_WB) {
+                       const btTransform& X_WB,
+                       double beyond = std::numeric_limits<double>::infinity()) {
   btVoronoiSimplexSolver simplex;
   btGjkEpaPenetrationDepthSolver epa;
   btGjkPairDetector gjk(&a, &b, &simplex, &epa);
   btDiscreteCollisionDetectorInterface::ClosestPointInput input;
   input.m_transformA = X_WA;
   input.m_transformB = X_WB;
-  input.m_maximumDistanceSquared = BT_LARGE_FLOAT;
+  const double inner = beyond + a.getMargin() + b.getMargin();
+  input.m_maximumDistanceSquared = std::isfinite(inner) ? inner * inner : BT_LARGE_FLOAT;
   btPointCollector result;
   gjk.getClosestPoints(input, result, nullptr);
   return result.m_hasResult ? result.m_distance : std::numeric_limits<double>::infinity();
@@ -537,7 +544,7 @@ double JawRig::teeth_gap_m() const {
     best = std::min(best, convex_distance(static_cast<const btConvexShape&>(*up.getChildShape(p.i)),
                                           X_WS * up.getChildTransform(p.i),
                                           static_cast<const btConvexShape&>(*lo.getChildShape(p.j)),
-                                          X_WC * lo.getChildTransform(p.j)));
+                                          X_WC * lo.getChildTransform(p.j), best));
   }
   return best / kL;
 }
