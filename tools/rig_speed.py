@@ -54,13 +54,21 @@ def load():
     return " ".join(open("/proc/loadavg").read().split()[:3])
 
 
+def before_scene(args, scene):
+    """The scene the BEFORE binary runs: the same file, or its namesake in --before-scenes."""
+    if args.before_scenes is None:
+        return scene
+    return os.path.join(args.before_scenes, os.path.basename(scene))
+
+
 def rig_only(scene, tmp):
     """The scene without its skin, written beside it (mesh paths stay relative)."""
     s = json.load(open(scene))
     s.pop("skin", None)
     s.pop("rest", None)
     path = os.path.join(os.path.dirname(os.path.abspath(scene)),
-                        f".rig_only_{os.getpid()}_{os.path.basename(scene)}")
+                        f".rig_only_{os.getpid()}_{len(os.listdir(tmp))}_{os.path.basename(scene)}")
+    open(os.path.join(tmp, os.path.basename(path) + ".made"), "w").close()
     json.dump(s, open(path, "w"))
     return path
 
@@ -96,6 +104,8 @@ def main():
     ap.add_argument("--after", default=os.path.join(ROOT, "build", "bin", "jawsim"))
     ap.add_argument("--scenes", default="assets/scenes/jaw_chew.json,assets/scenes/chew.json")
     ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--before-scenes", help="folder holding BEFORE's versions of the scenes "
+                    "(same file names), when a change edited them; default: the same files")
     ap.add_argument("--rig-only", action="store_true")
     ap.add_argument("--identical", action="store_true",
                     help="only compare the rig's outputs byte for byte (exit 1 if any differ)")
@@ -104,14 +114,14 @@ def main():
     tmp = tempfile.mkdtemp(prefix="rig_speed_")
     if args.identical:
         return 1 if check_identical(args, tmp) else 0
-    scenes = [(s, s) for s in args.scenes.split(",")]
+    scenes = [((before_scene(args, s), s), s) for s in args.scenes.split(",")]
     made = []
     if args.rig_only:
-        for s, _ in list(scenes):
-            if "skin" not in json.load(open(s)):
+        for (b, a), label in list(scenes):
+            if "skin" not in json.load(open(a)):
                 continue  # already the rig alone
-            made.append(rig_only(s, tmp))
-            scenes.append((made[-1], s + " (rig only)"))
+            made += [rig_only(b, tmp), rig_only(a, tmp)]
+            scenes.append(((made[-2], made[-1]), label + " (rig only)"))
     try:
         print("| scene | before: CPU median (min-max) s | after | after / before | jaw.csv |")
         print("| --- | --- | --- | --- | --- |")
@@ -119,13 +129,13 @@ def main():
             cpu = {"before": [], "after": []}
             outs = {w: os.path.join(tmp, f"{k}_{w}") for w in cpu}
             for _ in range(args.repeats):
-                for which, binary in (("before", args.before), ("after", args.after)):
-                    cpu[which].append(cpu_of_run(binary, scene, outs[which]))
+                for i, (which, binary) in enumerate((("before", args.before), ("after", args.after))):
+                    cpu[which].append(cpu_of_run(binary, scene[i], outs[which]))
             med = {w: statistics.median(v) for w, v in cpu.items()}
             diff = subprocess.run(
                 [sys.executable, os.path.join(ROOT, "tools", "jaw_csv_diff.py"),
                  os.path.join(outs["before"], "jaw.csv"), os.path.join(outs["after"], "jaw.csv"),
-                 "--scene", scene], capture_output=True, text=True).stdout.splitlines()
+                 "--scene", scene[1]], capture_output=True, text=True).stdout.splitlines()
             worst = max(float(line.split("distance ")[1].split(" mm")[0])
                         for line in diff if "largest distance" in line)
             gaps = [line for line in diff if line.startswith("teeth_gap_m")][0]
