@@ -13,7 +13,7 @@ add_executable(bench_face_solver bench_face_solver.cpp)
 target_link_libraries(bench_face_solver PRIVATE jawsim_all benchmark::benchmark)
 jawsim_target_defaults(bench_face_solver)
 
-# The jaw rig on chew.json's motion: build, tooth hulls, the 1632 Bullet steps, the gap query.
+# The jaw rig on chew.json's motion: build, tooth hulls, its Bullet steps, the gap query.
 add_executable(bench_rig bench_rig.cpp)
 target_link_libraries(bench_rig PRIVATE jawsim_all benchmark::benchmark)
 jawsim_target_defaults(bench_rig)

@@ -2,7 +2,8 @@
 //   BM_RigBuild       building the rig from imported meshes: Bullet's world and collision
 //                     configuration, the 28 tooth hulls, bodies and joint;
 //   BM_RigToothHulls  the tooth hulls alone (shrunk_convex_hull on every tooth);
-//   BM_RigChew        the rig's 3.2 s of chewing (1632 Bullet steps), the build excluded;
+//   BM_RigChew        the rig's 3.2 s of chewing (960 Bullet steps at chew.json's 3.33 ms;
+//                     1632 at its former 2 ms), the build excluded;
 //   BM_RigTeethGap    one teeth_gap_m() query (once per output frame) at the widest
 //                     closing contact.
 // CPU time per iteration (this process only: nothing here forks). The README's jaw rig
