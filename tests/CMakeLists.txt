@@ -65,6 +65,10 @@ find_program(JAWSIM_PYTHON3 python3 REQUIRED)
 add_test(NAME Assets.GeneratorReproducesTheCommittedMeshes
          COMMAND ${JAWSIM_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/check_assets.py)
 set_tests_properties(Assets.GeneratorReproducesTheCommittedMeshes PROPERTIES TIMEOUT 300)
+# tools/jaw_csv_diff.py (jaw.csv against jaw.csv as mandible-point distances): its geometry
+# against rotations and shifts whose displacements are known in closed form.
+add_test(NAME Tools.JawCsvDiffMatchesClosedFormDisplacements
+         COMMAND ${JAWSIM_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/jaw_csv_diff.py --self-test)
 # The fuzzers' finds (tests/fuzz/regressions/) and seeds (tests/fuzz/corpus/) through the
 # fuzz targets' entry points, with this compiler and no libFuzzer (tools/fuzz.sh fuzzes).
 jawsim_add_test(test_fuzz_regressions test_fuzz_regressions.cpp fuzz/fuzz_entry.cpp)
