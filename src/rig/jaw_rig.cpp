@@ -18,6 +18,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -144,15 +145,22 @@ double aabb_distance(const btVector3& min_a, const btVector3& max_a, const btVec
 }
 
 /// Signed distance between two convex shapes (GJK; EPA depth, negative, on overlap).
+/// With a finite `beyond`, GJK may stop as soon as its lower bound shows the shapes
+/// farther apart than that (Bullet's maximum distance, on the hulls inside their
+/// margins) and then returns its estimate so far, which is above `beyond` too; a pair
+/// nearer than `beyond` never meets that exit and gets the converged distance, the
+/// same as with no bound (an estimate only falls toward the true distance).
 double convex_distance(const btConvexShape& a, const btTransform& X_WA, const btConvexShape& b,
-                       const btTransform& X_WB) {
+                       const btTransform& X_WB,
+                       double beyond = std::numeric_limits<double>::infinity()) {
   btVoronoiSimplexSolver simplex;
   btGjkEpaPenetrationDepthSolver epa;
   btGjkPairDetector gjk(&a, &b, &simplex, &epa);
   btDiscreteCollisionDetectorInterface::ClosestPointInput input;
   input.m_transformA = X_WA;
   input.m_transformB = X_WB;
-  input.m_maximumDistanceSquared = BT_LARGE_FLOAT;
+  const double inner = beyond + a.getMargin() + b.getMargin();
+  input.m_maximumDistanceSquared = std::isfinite(inner) ? inner * inner : BT_LARGE_FLOAT;
   btPointCollector result;
   gjk.getClosestPoints(input, result, nullptr);
   return result.m_hasResult ? result.m_distance : std::numeric_limits<double>::infinity();
@@ -202,6 +210,13 @@ struct JawRig::Impl {
   std::unique_ptr<btGeneric6DofSpring2Constraint> joint;
 
   std::vector<StepRecord> ring;  // sized once; step k lives at k % size
+  /// teeth_gap_m()'s (upper, lower) tooth pairs with their box distance, mm; reserved
+  /// for every pair once, so a query allocates nothing.
+  struct GapPair {
+    double bound;
+    int i, j;
+  };
+  mutable std::vector<GapPair> gap_pairs;
   Vec3 torque_W = Vec3::Zero(), force_W = Vec3::Zero();
   MandibleLoad* load = nullptr;
 
@@ -222,8 +237,28 @@ struct JawRig::Impl {
 
 namespace {
 
+/// Bullet's pools for the rig's world, sized from its teeth. The default configuration
+/// pools 4096 persistent manifolds and 4096 collision algorithms (about 9 MB in
+/// double precision), and its constructor links every element into a free list, so a
+/// fresh process faults in every page of them: about 20 ms of a rig-only run's CPU on
+/// this VM for pools the rig never fills. Contact between the arches makes at most one
+/// manifold and one child algorithm per (upper, lower) tooth pair, plus the arch
+/// pair's compound algorithm; the slack covers the food's soft-rigid algorithms. A pool
+/// that ran dry would fall back to the heap (Bullet's default dispatcher flags): the
+/// same contacts, only slower. The results do not depend on the pool (tools/
+/// rig_speed.py --identical: every bundled jaw scene's jaw.csv, food.csv and
+/// bodies.csv byte for byte as with the default pools).
+btDefaultCollisionConstructionInfo pool_sizes(const JawGeometry& g) {
+  constexpr int kSlack = 64;
+  const int pairs = static_cast<int>(g.upper_teeth.size() * g.lower_teeth.size());
+  btDefaultCollisionConstructionInfo info;
+  info.m_defaultMaxPersistentManifoldPoolSize = pairs + kSlack;
+  info.m_defaultMaxCollisionAlgorithmPoolSize = pairs + kSlack;
+  return info;
+}
+
 /// The world the spec asks for, built into the Impl's owners.
-btDiscreteDynamicsWorld& make_world(const JawBulletSpec& b,
+btDiscreteDynamicsWorld& make_world(const JawBulletSpec& b, const JawGeometry& g,
                                     std::unique_ptr<btDefaultCollisionConfiguration>& config,
                                     std::unique_ptr<btCollisionDispatcher>& dispatcher,
                                     btDbvtBroadphase& broadphase,
@@ -231,14 +266,14 @@ btDiscreteDynamicsWorld& make_world(const JawBulletSpec& b,
                                     std::unique_ptr<btSequentialImpulseConstraintSolver>& solver,
                                     std::unique_ptr<btDiscreteDynamicsWorld>& world) {
   if (!b.deformable_world) {
-    config = std::make_unique<btDefaultCollisionConfiguration>();
+    config = std::make_unique<btDefaultCollisionConfiguration>(pool_sizes(g));
     dispatcher = std::make_unique<btCollisionDispatcher>(config.get());
     solver = std::make_unique<btSequentialImpulseConstraintSolver>();
     world = std::make_unique<btDiscreteDynamicsWorld>(dispatcher.get(), &broadphase, solver.get(),
                                                       config.get());
     return *world;
   }
-  config = std::make_unique<btSoftBodyRigidBodyCollisionConfiguration>();
+  config = std::make_unique<btSoftBodyRigidBodyCollisionConfiguration>(pool_sizes(g));
   dispatcher = std::make_unique<btCollisionDispatcher>(config.get());
   deformable = std::make_unique<btDeformableBodySolver>();
   auto constraint = std::make_unique<btDeformableMultiBodyConstraintSolver>();
@@ -258,16 +293,21 @@ btDiscreteDynamicsWorld& make_world(const JawBulletSpec& b,
   return *world;
 }
 
+/// The spec's geometry; throws std::invalid_argument when it has none.
+const JawGeometry* require_geometry(const JawRigSpec& s) {
+  if (!s.geometry) throw std::invalid_argument("JawRig: the spec has no geometry");
+  return s.geometry.get();
+}
+
 }  // namespace
 
 JawRig::Impl::Impl(const JawRigSpec& s, double frame_period_s)
     : spec(s),
       trajectory(s.motion),
-      world(make_world(s.bullet, collision_config, dispatcher, broadphase, deformable_solver,
-                       solver, world_owner)) {
+      world(make_world(s.bullet, *require_geometry(s), collision_config, dispatcher, broadphase,
+                       deformable_solver, solver, world_owner)) {
   if (spec.bullet.deformable_world)
     deformable_world = static_cast<btDeformableMultiBodyDynamicsWorld*>(&world);
-  if (!spec.geometry) throw std::invalid_argument("JawRig: the spec has no geometry");
   if (!(frame_period_s > 0.0)) throw std::invalid_argument("JawRig: frame period must be > 0");
   // The largest step <= dt_s dividing the frame period: frames land on steps.
   const long long per_frame =
@@ -277,8 +317,11 @@ JawRig::Impl::Impl(const JawRigSpec& s, double frame_period_s)
 
   world.setGravity(to_bt(spec.gravity_W * kL));
   world.getSolverInfo().m_numIterations = spec.bullet.solver_iterations;
+  world.getSolverInfo().m_leastSquaresResidualThreshold = spec.bullet.solver_residual;
   build_bodies();
   build_joint();
+  gap_pairs.reserve(static_cast<std::size_t>(upper.compound->getNumChildShapes()) *
+                    static_cast<std::size_t>(lower.compound->getNumChildShapes()));
   if (spec.settle_s > 0.0) settle(spec.settle_s);
   record();
 }
@@ -475,23 +518,33 @@ double JawRig::teeth_gap_m() const {
   const btCompoundShape& lo = *m.lower.compound;
   const btTransform& X_WS = m.skull->getCenterOfMassTransform();
   const btTransform& X_WC = m.mandible->getCenterOfMassTransform();
-  double best = std::numeric_limits<double>::infinity();  // Bullet units (mm)
+  // Every pair's box distance first, nearest first: boxes hold the margins too, so
+  // boxes apart by d > 0 hold hulls at least d apart, which cannot beat a best below
+  // d, and once the nearest pairs have set the best the rest are skipped unseen
+  // (overlapping boxes, bound 0, bound nothing and are always measured). The minimum
+  // over the pairs measured is the one the pair-by-pair loop found, at a third of the
+  // GJK queries late in a chewing cycle (BM_RigTeethGap).
+  std::vector<Impl::GapPair>& pairs = m.gap_pairs;
+  pairs.clear();
   for (int i = 0; i < up.getNumChildShapes(); ++i) {
-    const btTransform X_WU = X_WS * up.getChildTransform(i);
-    const auto& a = static_cast<const btConvexShape&>(*up.getChildShape(i));
     btVector3 min_a, max_a;
-    a.getAabb(X_WU, min_a, max_a);
+    up.getChildShape(i)->getAabb(X_WS * up.getChildTransform(i), min_a, max_a);
     for (int j = 0; j < lo.getNumChildShapes(); ++j) {
-      const btTransform X_WL = X_WC * lo.getChildTransform(j);
-      const auto& b = static_cast<const btConvexShape&>(*lo.getChildShape(j));
       btVector3 min_b, max_b;
-      b.getAabb(X_WL, min_b, max_b);
-      // Boxes hold the margins too: apart by d > 0, the hulls are at least d apart
-      // and cannot beat a best below d. Overlapping boxes bound nothing.
-      const double bound = aabb_distance(min_a, max_a, min_b, max_b);
-      if (bound > 0.0 && bound >= best) continue;
-      best = std::min(best, convex_distance(a, X_WU, b, X_WL));
+      lo.getChildShape(j)->getAabb(X_WC * lo.getChildTransform(j), min_b, max_b);
+      pairs.push_back({aabb_distance(min_a, max_a, min_b, max_b), i, j});
     }
+  }
+  std::sort(pairs.begin(), pairs.end(), [](const Impl::GapPair& p, const Impl::GapPair& q) {
+    return p.bound < q.bound || (p.bound == q.bound && (p.i < q.i || (p.i == q.i && p.j < q.j)));
+  });
+  double best = std::numeric_limits<double>::infinity();  // Bullet units (mm)
+  for (const Impl::GapPair& p : pairs) {
+    if (p.bound > 0.0 && p.bound >= best) break;  // sorted: so are all that follow
+    best = std::min(best, convex_distance(static_cast<const btConvexShape&>(*up.getChildShape(p.i)),
+                                          X_WS * up.getChildTransform(p.i),
+                                          static_cast<const btConvexShape&>(*lo.getChildShape(p.j)),
+                                          X_WC * lo.getChildTransform(p.j), best));
   }
   return best / kL;
 }
