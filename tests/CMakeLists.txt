@@ -24,6 +24,8 @@ jawsim_add_test(test_face_scene test_face_scene.cpp)
 # full gape (issue 5).
 jawsim_add_test(test_blend_frames test_blend_frames.cpp)
 jawsim_add_test(test_face_open_mouth test_face_open_mouth.cpp)
+# Skin-bone contact: depth, force and Jacobian, resting depth, the mandible's pieces, keys.
+jawsim_add_test(test_bone_contact test_bone_contact.cpp)
 jawsim_add_test(test_scene test_scene.cpp)
 jawsim_add_test(test_cli test_cli.cpp)
 # Replaces global operator new to count allocations: a binary of its own.

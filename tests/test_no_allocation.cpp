@@ -1,5 +1,7 @@
 // A step allocates nothing: global operator new is counted while stepping.
 
+#include "jawsim/lattice/convex_pieces.hpp"
+#include "jawsim/lattice/forces.hpp"
 #include "jawsim/lattice/integrator.hpp"
 #include "jawsim/lattice/lattice_builders.hpp"
 #include "jawsim/lattice/newton_matrix.hpp"
@@ -11,6 +13,29 @@
 namespace jawsim {
 namespace {
 
+// A bone box on the mandible just behind the grid's upper rows (z in [-20, -1] mm): the
+// jaw's turn about X swings it through the skin, so the contact force and its Jacobian
+// are evaluated while stepping.
+void add_bone_box(SkinModel& m, const SkinState& s) {
+  std::vector<Vec3> corners;
+  for (double x : {0.01, 0.04})
+    for (double y : {0.02, 0.04})
+      for (double z : {-0.02, -0.001}) corners.emplace_back(x, y, z);
+  WedgeSlicing one;
+  one.pieces = 1;
+  one.bands = 1;
+  one.directions = 26;
+  m.bone_contact =
+      make_bone_contact(wedge_pieces(corners, {}, BodyId::kMandible, one), s.x_W, 500.0, 0.02);
+}
+
+// The contact is in use at `st`: some node is inside the box.
+double contact_depth(const SkinModel& m, const SinusoidalMotion& motion, const SkinState& st) {
+  AllBodyKinematics b{};
+  motion.kinematics(st.t_s, b);
+  return bone_contact_max_depth(m.bone_contact, b, st.x_W.data());
+}
+
 TEST(Workspace, SteppingAllocatesNothing) {
   GridLatticeSpec g;
   g.nx = 12;
@@ -21,7 +46,9 @@ TEST(Workspace, SteppingAllocatesNothing) {
   g.gravity = Vec3(0, -9.81, 0);
   g.node_damping = 0.02;  // so that rest mode converges for every method
   SkinState s;
-  const SkinModel m = make_grid_lattice(g, &s);
+  SkinModel m = make_grid_lattice(g, &s);
+  add_bone_box(m, s);
+  ASSERT_FALSE(m.bone_contact.empty());
   SinusoidalMotionSpec spec;
   spec.amplitude_rad = 0.2;
   const SinusoidalMotion motion(spec);
@@ -40,6 +67,7 @@ TEST(Workspace, SteppingAllocatesNothing) {
       ASSERT_TRUE(integ.advance_to(st, motion, 0.01).ok());  // warm up
       const long before = jawsim::testing::allocations();
       const AdvanceResult r = integ.advance_to(st, motion, 0.05);
+      const double depth = contact_depth(m, motion, st);
       RelaxConfig rc;
       rc.solver = RestSolver::kRelax;
       rc.max_steps = 2000;
@@ -49,6 +77,7 @@ TEST(Workspace, SteppingAllocatesNothing) {
       ASSERT_TRUE(rr.advance.ok()) << rr.advance.reason;  // a divergence report may allocate
       EXPECT_GT(rr.steps, 0);
       EXPECT_EQ(after - before, 0) << method_name(method) << " mode " << mode;
+      EXPECT_GT(depth, 0.0) << "the bone box is in the skin";
       EXPECT_GT(integ.stats().steps_accepted, 10);
     }
   }
@@ -67,7 +96,8 @@ TEST(Workspace, ImplicitSteppingAndStaticSolveAllocateNothing) {
   g.gravity = Vec3(0, -9.81, 0);
   g.node_damping = 0.02;
   SkinState s;
-  const SkinModel m = make_grid_lattice(g, &s);
+  SkinModel m = make_grid_lattice(g, &s);
+  add_bone_box(m, s);
   SinusoidalMotionSpec spec;
   spec.amplitude_rad = 0.2;
   const SinusoidalMotion motion(spec);
@@ -94,6 +124,8 @@ TEST(Workspace, ImplicitSteppingAndStaticSolveAllocateNothing) {
         const StepStats stats_before = integ.stats();
         const AdvanceResult r = integ.advance_to(st, motion, 0.1);
         const long middle = jawsim::testing::allocations();
+        EXPECT_GT(contact_depth(m, motion, st), 0.0)
+            << method_name(method) << " " << linear_solver_name(solver) << " adaptive " << adaptive;
         const RelaxResult rr = integ.relax(st, motion, rc);
         const long after = jawsim::testing::allocations();
         const long long lib_after = NewtonMatrix::library_allocations();

@@ -209,6 +209,7 @@ void compute_net_forces(const SkinModel& model, const AllBodyKinematics& bodies,
   }
   add_spring_forces(model, x, v, f);
   add_anchor_forces(model, bodies, x, v, f);
+  add_bone_contact_forces(model.bone_contact, bodies, x, f);
 }
 
 void compute_node_forces(const SkinModel& model, const NodeIncidence& inc,
@@ -248,6 +249,7 @@ void compute_node_forces(const SkinModel& model, const NodeIncidence& inc,
     f[3 * i] = fx;
     f[3 * i + 1] = fy;
     f[3 * i + 2] = fz;
+    add_bone_contact_force(model.bone_contact, bodies, i, x, f);
   }
 }
 
@@ -267,7 +269,7 @@ double potential_energy(const SkinModel& model, const AllBodyKinematics& bodies,
     e += spring_energy(node(a.node) - p_WQ, a.rest_m, a.ks);
   }
   for (int i = 0; i < model.node_count(); ++i) e -= model.mass_kg[i] * model.gravity.dot(node(i));
-  return e;
+  return e + bone_contact_energy(model.bone_contact, bodies, x);
 }
 
 double kinetic_energy(const SkinModel& model, const double* v) {

@@ -173,6 +173,10 @@ void NewtonMatrix::assemble(const AllBodyKinematics& bodies, const double* x, co
     const Eigen::Map<const Eigen::Vector3d> xn(x + 3 * an.node), vn(v + 3 * an.node);
     add_diag(an.node, block(xn - p_WQ, vn - v_WQ, an.rest_m, an.ks, an.kd, c_D, c_K));
   }
+  Eigen::Matrix3d K_contact;  // bone contact: k_c n n^T on the node's own block
+  for (int i : model_.bone_contact.nodes)
+    if (bone_contact_stiffness(model_.bone_contact, bodies, i, x, K_contact))
+      add_diag(i, c_K * K_contact);
 }
 
 bool NewtonMatrix::factorize() {

@@ -22,7 +22,7 @@ bool same_anchor(const Anchor& p, const Anchor& q) {
 
 bool SkinModel::operator==(const SkinModel& o) const {
   return mass_kg == o.mass_kg && inv_mass == o.inv_mass && node_damping == o.node_damping &&
-         gravity == o.gravity &&
+         gravity == o.gravity && bone_contact == o.bone_contact &&
          std::equal(springs.begin(), springs.end(), o.springs.begin(), o.springs.end(),
                     same_spring) &&
          std::equal(anchors.begin(), anchors.end(), o.anchors.begin(), o.anchors.end(),

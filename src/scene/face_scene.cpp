@@ -2,6 +2,7 @@
 
 #include "jawsim/base/install_paths.hpp"
 #include "jawsim/face/face_mesh.hpp"
+#include "jawsim/lattice/convex_pieces.hpp"
 #include "jawsim/scene/scene.hpp"
 
 namespace jawsim {
@@ -94,10 +95,45 @@ FaceSkinParams read_params(const JsonReader& r, const Vec3& gravity) {
   return p;
 }
 
+// "bone_contact": the skin's nodes pushed out of the mandible (bone_contact.hpp), its
+// mesh cut into wedges along the arch (convex_pieces.hpp). Off unless the key is given.
+void read_bone_contact(const JsonReader& r, const JawGeometry* jaw, FaceSkin& skin,
+                       std::vector<std::string>& warnings) {
+  r.expect_object({"ks_N_m", "margin_m", "reach_m", "pieces", "bands", "directions"});
+  if (!jaw || jaw->mandible.empty())
+    r.fail("needs a 'jaw' with a mandible mesh: the skin contacts that bone");
+  const double ks = r.number("ks_N_m", kDefaultBoneContactKs, Range::kPositive);
+  const double reach = r.number("reach_m", 0.05, Range::kNonNegative);
+  WedgeSlicing slicing;
+  slicing.margin_m = r.number("margin_m", 0.002, Range::kNonNegative);
+  slicing.pieces = r.integer("pieces", slicing.pieces, 1, 256);
+  slicing.bands = r.integer("bands", slicing.bands, 1, 64);
+  slicing.directions = r.integer("directions", slicing.directions, 6, 4096);
+  std::vector<Vec3> vertices;
+  std::vector<std::array<int, 3>> triangles;
+  for (const TriangleMesh& m : jaw->mandible) {  // one point set: the pieces span all shells
+    const int base = static_cast<int>(vertices.size());
+    vertices.insert(vertices.end(), m.vertices.begin(), m.vertices.end());
+    for (const auto& t : m.triangles) triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+  }
+  // The mandible's body frame is the head frame at t = 0 (BodyMotion convention), in
+  // which the rig's meshes are given.
+  skin.model.bone_contact = make_bone_contact(
+      wedge_pieces(vertices, triangles, BodyId::kMandible, slicing), skin.initial.x_W, ks, reach);
+  if (skin.model.bone_contact.excluded_at_rest > 0) {
+    warnings.push_back(
+        r.file() + ": " + r.path() + ": " +
+        std::to_string(skin.model.bone_contact.excluded_at_rest) +
+        " (node, piece) pairs have the node inside the piece at rest and are left out "
+        "of the contact (lower margin_m or use more pieces)");
+  }
+}
+
 }  // namespace
 
 FaceSkin read_face(const JsonReader& r, const fs::path& scene_dir, const Vec3& gravity,
-                   std::vector<TriangleMesh>& eyes) {
+                   std::vector<TriangleMesh>& eyes, const JawGeometry* jaw,
+                   std::vector<std::string>& warnings) {
   r.expect_object({"mesh",
                    "regions",
                    "regions_file",
@@ -129,7 +165,8 @@ FaceSkin read_face(const JsonReader& r, const fs::path& scene_dir, const Vec3& g
                    "submental_frames",
                    "translate_top_m",
                    "translate_bottom_m",
-                   "chin_point_m"});
+                   "chin_point_m",
+                   "bone_contact"});
   const FaceMeshSource src = read_source(r, scene_dir);
   eyes.clear();
   if (r.has("eyes")) {
@@ -139,7 +176,9 @@ FaceSkin read_face(const JsonReader& r, const fs::path& scene_dir, const Vec3& g
   }
   const FaceSkinParams params = read_params(r, gravity);
   const std::string where = r.has("mesh") ? r.child_path("mesh") : r.path();
-  return build_face_skin(load_face_mesh(src, r.file(), where), params);
+  FaceSkin skin = build_face_skin(load_face_mesh(src, r.file(), where), params);
+  if (auto contact = r.find("bone_contact")) read_bone_contact(*contact, jaw, skin, warnings);
+  return skin;
 }
 
 }  // namespace jawsim

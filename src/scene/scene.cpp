@@ -257,7 +257,9 @@ void read_skin(const JsonReader& r, Scene& scene, SkinModel& model, const Vec3& 
   } else {
     const fs::path scene_dir = fs::path(scene.file).parent_path();
     auto face =
-        std::make_shared<FaceSkin>(read_face(r.at("face"), scene_dir, gravity, scene.eyes));
+        std::make_shared<FaceSkin>(read_face(r.at("face"), scene_dir, gravity, scene.eyes,
+                                             scene.jaw ? scene.jaw->geometry.get() : nullptr,
+                                             scene.warnings));
     scene.initial = face->initial;
     model = face->model;
     scene.face = std::move(face);

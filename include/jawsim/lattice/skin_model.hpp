@@ -5,6 +5,7 @@
 /// the changing quantities live in SkinState and the scratch in Workspace.
 
 #include "jawsim/lattice/body.hpp"
+#include "jawsim/lattice/bone_contact.hpp"
 
 #include <cstdint>
 #include <vector>
@@ -39,6 +40,7 @@ struct SkinModel {
   std::vector<Anchor> anchors;
   double node_damping = 0.0;    ///< c in f = -c v on every node, N s/m, >= 0
   Vec3 gravity = Vec3::Zero();  ///< m/s^2, world frame
+  BoneContact bone_contact;     ///< skin against bone (bone_contact.hpp); empty: off
 
   int node_count() const { return static_cast<int>(mass_kg.size()); }
   int spring_count() const { return static_cast<int>(springs.size()); }

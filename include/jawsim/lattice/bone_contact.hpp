@@ -1,0 +1,99 @@
+#pragma once
+/// \file bone_contact.hpp
+/// Penalty contact of skin nodes against bone: the skin slides over the bone instead of
+/// being passed through (the submental skin under the mandible's lower border, the
+/// skin behind the angles of the jaw on the closed head).
+///
+/// Geometry. The bone is given, in the frame B of the body that carries it, as convex
+/// pieces, each an intersection of half-spaces n_k . p_B <= d_k (unit outward n_k). For
+/// a point inside a piece the depth
+///   delta(p) = -max_k (n_k . p_B - d_k)  (> 0 inside)
+/// is the exact distance to the piece's boundary: the ball of radius min_k (d_k - n_k . p)
+/// lies inside every half-space, and the nearest plane is reached within that distance.
+/// Why half-space sets rather than a signed distance grid: the depth is exact where the
+/// force acts (inside), costs one dot product per plane with no interpolation or grid
+/// memory, its gradient -n_k is constant on each face region (so the Jacobian below is
+/// the exact one there, not a finite difference of a sampled field), and the pieces move
+/// rigidly with their body at no cost (a node is taken into B, p_B = R_WB^T (x - o_WB)).
+/// The bone is not convex; a decomposition into pieces along its arch
+/// (convex_pieces.hpp) follows it to a fraction of a millimetre.
+///
+/// Force (per node and piece, while delta > 0):
+///   f = k_c delta n_W,   n_W = R_WB n_k*,   k* = argmax_k (n_k . p_B - d_k),
+/// the gradient of the energy E = k_c delta^2 / 2 (d delta / dx = -n_W). Its Jacobian
+/// -df/dx = k_c n_W n_W^T is exact within a face region (the kink where the nearest
+/// face changes has measure zero), symmetric positive semi-definite, and lies on the
+/// node's own 3x3 diagonal block: the Newton matrix keeps its pattern and stays
+/// positive definite, so backward Euler and BDF2 keep working. No damping: the skin's
+/// dashpots and node damping act on the contact as on everything else.
+///
+/// Cost. Only nodes that can reach the bone are tested (decided once, from the rest
+/// state: within reach_m of a piece's box), and per node and piece a box reject in B
+/// comes first. Every piece has the six axis directions among its planes, so the box
+/// [-d_-x, d_+x] x ... contains it exactly. Nothing here allocates after building.
+
+#include "jawsim/lattice/body.hpp"
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace jawsim {
+
+/// One convex piece of bone: n_B[k] . p_B <= d_m[k] for every k, in body frame B.
+struct ConvexPiece {
+  BodyId body = BodyId::kMandible;
+  std::vector<Vec3> n_B;          ///< unit outward normals, body frame
+  std::vector<double> d_m;        ///< plane offsets, m (the margin already added)
+  Vec3 box_min_B = Vec3::Zero();  ///< a box in B containing the piece, m
+  Vec3 box_max_B = Vec3::Zero();
+
+  /// delta above (> 0 inside, m) and the plane k* that gives it.
+  double depth(const Vec3& p_B, int& plane) const;
+  bool operator==(const ConvexPiece& o) const;
+};
+
+/// The skin's contact with bone: pieces and which nodes are tested against which.
+/// Empty (no pieces, no nodes): off, and nothing is evaluated.
+struct BoneContact {
+  double ks_N_m = 0.0;  ///< k_c, N/m, > 0 when on
+  std::vector<ConvexPiece> pieces;
+  /// The nodes that can reach some piece, ascending.
+  std::vector<int> nodes;
+  /// Per node i of the lattice, the pieces it is tested against:
+  /// piece_index[piece_start[i] .. piece_start[i+1]); piece_start is empty when off.
+  std::vector<int> piece_start, piece_index;
+  /// (node, piece) pairs left out because the node lies inside the piece at rest (it
+  /// would be pushed at t = 0); the scene loader reports them.
+  int excluded_at_rest = 0;
+
+  bool empty() const { return nodes.empty(); }
+  bool operator==(const BoneContact& o) const;
+};
+
+/// The contact of `pieces` with the nodes at rest positions x0 (3n, world = body frames
+/// at t = 0): node i is tested against piece p when it lies within reach_m of p's box
+/// and not inside p (those pairs are counted in excluded_at_rest).
+/// ks_N_m > 0, reach_m >= 0.
+BoneContact make_bone_contact(std::vector<ConvexPiece> pieces, const Eigen::VectorXd& x0,
+                              double ks_N_m, double reach_m);
+
+/// Adds the contact force on node i (x: 3n positions, f: 3n forces) from every piece
+/// it is tested against. No allocation.
+void add_bone_contact_force(const BoneContact& contact, const AllBodyKinematics& bodies, int i,
+                            const double* x, double* f);
+/// The same for every tested node.
+void add_bone_contact_forces(const BoneContact& contact, const AllBodyKinematics& bodies,
+                             const double* x, double* f);
+/// -df/dx of node i's contact force: sum of k_c n_W n_W^T over its active contacts.
+/// Returns false (K untouched) when none is active.
+bool bone_contact_stiffness(const BoneContact& contact, const AllBodyKinematics& bodies, int i,
+                            const double* x, Eigen::Matrix3d& K);
+/// Sum of k_c delta^2 / 2 over the active contacts, J.
+double bone_contact_energy(const BoneContact& contact, const AllBodyKinematics& bodies,
+                           const double* x);
+/// Deepest penetration over all tested nodes, m (0 when none is inside).
+double bone_contact_max_depth(const BoneContact& contact, const AllBodyKinematics& bodies,
+                              const double* x);
+
+}  // namespace jawsim

@@ -1,0 +1,135 @@
+#include "jawsim/lattice/bone_contact.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace jawsim {
+
+double ConvexPiece::depth(const Vec3& p_B, int& plane) const {
+  double worst = -std::numeric_limits<double>::infinity();  // max_k (n_k . p - d_k)
+  plane = -1;
+  for (std::size_t k = 0; k < n_B.size(); ++k) {
+    const double s = n_B[k].dot(p_B) - d_m[k];
+    if (s > worst) {
+      worst = s;
+      plane = static_cast<int>(k);
+    }
+  }
+  return -worst;
+}
+
+bool ConvexPiece::operator==(const ConvexPiece& o) const {
+  return body == o.body && n_B == o.n_B && d_m == o.d_m && box_min_B == o.box_min_B &&
+         box_max_B == o.box_max_B;
+}
+
+bool BoneContact::operator==(const BoneContact& o) const {
+  return ks_N_m == o.ks_N_m && pieces == o.pieces && nodes == o.nodes &&
+         piece_start == o.piece_start && piece_index == o.piece_index &&
+         excluded_at_rest == o.excluded_at_rest;
+}
+
+namespace {
+
+// Squared distance from p to the box [lo, hi] (0 inside).
+double box_distance2(const Vec3& p, const Vec3& lo, const Vec3& hi) {
+  return (p.cwiseMax(lo).cwiseMin(hi) - p).squaredNorm();
+}
+
+bool in_box(const Vec3& p, const ConvexPiece& c) {
+  return (p.array() > c.box_min_B.array()).all() && (p.array() < c.box_max_B.array()).all();
+}
+
+// Calls f(delta, n_W) for every piece node i is inside, its position x_W.
+template <class F>
+void for_each_contact(const BoneContact& contact, const AllBodyKinematics& bodies, int i,
+                      const double* x, F&& f) {
+  if (contact.piece_start.empty()) return;
+  const Eigen::Map<const Vec3> x_W(x + 3 * i);
+  for (int e = contact.piece_start[i]; e < contact.piece_start[i + 1]; ++e) {
+    const ConvexPiece& piece = contact.pieces[contact.piece_index[e]];
+    const BodyKinematics& b = bodies[static_cast<int>(piece.body)];
+    const Vec3 p_B = b.X_WB.linear().transpose() * (x_W - b.X_WB.translation());
+    if (!in_box(p_B, piece)) continue;  // the box contains the piece: outside it, no contact
+    int k = -1;
+    const double delta = piece.depth(p_B, k);
+    if (delta > 0.0) f(delta, Vec3(b.X_WB.linear() * piece.n_B[k]));
+  }
+}
+
+}  // namespace
+
+BoneContact make_bone_contact(std::vector<ConvexPiece> pieces, const Eigen::VectorXd& x0,
+                              double ks_N_m, double reach_m) {
+  BoneContact c;
+  c.ks_N_m = ks_N_m;
+  c.pieces = std::move(pieces);
+  const int n = static_cast<int>(x0.size() / 3);
+  c.piece_start.assign(n + 1, 0);
+  for (int i = 0; i < n; ++i) {
+    const Vec3 p = x0.segment<3>(3 * i);  // body frames coincide with W at t = 0
+    bool tested = false;
+    for (std::size_t k = 0; k < c.pieces.size(); ++k) {
+      const ConvexPiece& piece = c.pieces[k];
+      if (box_distance2(p, piece.box_min_B, piece.box_max_B) > reach_m * reach_m) continue;
+      int plane = -1;
+      if (piece.depth(p, plane) > 0.0) {
+        ++c.excluded_at_rest;
+        continue;
+      }
+      c.piece_index.push_back(static_cast<int>(k));
+      tested = true;
+    }
+    c.piece_start[i + 1] = static_cast<int>(c.piece_index.size());
+    if (tested) c.nodes.push_back(i);
+  }
+  if (c.nodes.empty()) c.piece_start.clear();
+  return c;
+}
+
+void add_bone_contact_force(const BoneContact& contact, const AllBodyKinematics& bodies, int i,
+                            const double* x, double* f) {
+  const double k = contact.ks_N_m;
+  for_each_contact(contact, bodies, i, x, [&](double delta, const Vec3& n_W) {
+    for (int d = 0; d < 3; ++d) f[3 * i + d] += k * delta * n_W[d];
+  });
+}
+
+void add_bone_contact_forces(const BoneContact& contact, const AllBodyKinematics& bodies,
+                             const double* x, double* f) {
+  for (int i : contact.nodes) add_bone_contact_force(contact, bodies, i, x, f);
+}
+
+bool bone_contact_stiffness(const BoneContact& contact, const AllBodyKinematics& bodies, int i,
+                            const double* x, Eigen::Matrix3d& K) {
+  bool active = false;
+  for_each_contact(contact, bodies, i, x, [&](double, const Vec3& n_W) {
+    if (!active) K.setZero();
+    K.noalias() += contact.ks_N_m * n_W * n_W.transpose();
+    active = true;
+  });
+  return active;
+}
+
+double bone_contact_energy(const BoneContact& contact, const AllBodyKinematics& bodies,
+                           const double* x) {
+  double e = 0.0;
+  for (int i : contact.nodes) {
+    for_each_contact(contact, bodies, i, x,
+                     [&](double delta, const Vec3&) { e += 0.5 * contact.ks_N_m * delta * delta; });
+  }
+  return e;
+}
+
+double bone_contact_max_depth(const BoneContact& contact, const AllBodyKinematics& bodies,
+                              const double* x) {
+  double deepest = 0.0;
+  for (int i : contact.nodes) {
+    for_each_contact(contact, bodies, i, x,
+                     [&](double delta, const Vec3&) { deepest = std::max(deepest, delta); });
+  }
+  return deepest;
+}
+
+}  // namespace jawsim

@@ -1,0 +1,254 @@
+// Skin-bone contact (bone_contact.hpp, convex_pieces.hpp): the depth of a half-space
+// piece against the exact distance, force and Jacobian against finite differences of
+// the energy and of the force, a node resting on bone at the analytic depth m g / k_c
+// under both implicit methods, the bundled mandible's pieces against its mesh, the head
+// at rest untouched, and the scene key's messages.
+
+#include "jawsim/base/errors.hpp"
+#include "jawsim/lattice/bone_contact.hpp"
+#include "jawsim/lattice/convex_pieces.hpp"
+#include "jawsim/lattice/forces.hpp"
+#include "jawsim/lattice/integrator.hpp"
+#include "jawsim/lattice/newton_matrix.hpp"
+#include "jawsim/scene/scene.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+
+namespace jawsim {
+namespace {
+
+using nlohmann::json;
+
+const std::string kAssets = JAWSIM_SOURCE_ASSETS;
+
+// The box [lo, hi] as a piece: the six axis planes.
+ConvexPiece box_piece(const Vec3& lo, const Vec3& hi, BodyId body) {
+  ConvexPiece c;
+  c.body = body;
+  for (int a = 0; a < 3; ++a) {
+    c.n_B.push_back(Vec3::Unit(a));
+    c.d_m.push_back(hi[a]);
+    c.n_B.push_back(-Vec3::Unit(a));
+    c.d_m.push_back(-lo[a]);
+  }
+  c.box_min_B = lo;
+  c.box_max_B = hi;
+  return c;
+}
+
+// A tilted, moved body: the mandible's frame turned 0.4 rad about (1, 2, 3) and shifted.
+AllBodyKinematics moved_mandible() {
+  AllBodyKinematics b{};
+  BodyKinematics& m = b[static_cast<int>(BodyId::kMandible)];
+  m.X_WB = Iso3::Identity();
+  m.X_WB.linear() = Eigen::AngleAxisd(0.4, Vec3(1, 2, 3).normalized()).toRotationMatrix();
+  m.X_WB.translation() = Vec3(0.01, -0.02, 0.005);
+  return b;
+}
+
+TEST(BoneContact, DepthInsideABoxIsTheDistanceToItsNearestFace) {
+  const ConvexPiece c = box_piece(Vec3(0, 0, 0), Vec3(0.02, 0.01, 0.04), BodyId::kMandible);
+  int plane = -1;
+  EXPECT_NEAR(c.depth(Vec3(0.005, 0.007, 0.02), plane), 0.003, 1e-15);  // nearest: y = 0.01
+  EXPECT_EQ(plane, 2);
+  EXPECT_NEAR(c.depth(Vec3(0.019, 0.005, 0.02), plane), 0.001, 1e-15);  // x = 0.02
+  EXPECT_EQ(plane, 0);
+  EXPECT_LT(c.depth(Vec3(0.03, 0.005, 0.02), plane), 0.0);  // outside
+}
+
+// f = -dE/dx and K = -df/dx by central differences, at nodes inside a piece carried
+// by a turned and shifted body (so the frame change is exercised), away from the kinks
+// where the nearest face changes.
+TEST(BoneContact, ForceAndJacobianMatchFiniteDifferences) {
+  const AllBodyKinematics bodies = moved_mandible();
+  const ConvexPiece c =
+      box_piece(Vec3(-0.01, -0.01, -0.01), Vec3(0.02, 0.01, 0.03), BodyId::kMandible);
+  const Iso3& X = bodies[static_cast<int>(BodyId::kMandible)].X_WB;
+  const std::vector<Vec3> inside_B = {Vec3(0.0, 0.007, 0.0), Vec3(0.017, 0.0, 0.01),
+                                      Vec3(0.005, -0.002, 0.027)};
+  Eigen::VectorXd x0(9);
+  for (int i = 0; i < 3; ++i) x0.segment<3>(3 * i) = X * inside_B[i];
+  const BoneContact contact = make_bone_contact({c}, Eigen::VectorXd::Constant(9, 1.0), 1500.0,
+                                                10.0);  // rest far outside: all tested
+  ASSERT_EQ(contact.nodes.size(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    Eigen::VectorXd f = Eigen::VectorXd::Zero(9);
+    add_bone_contact_force(contact, bodies, i, x0.data(), f.data());
+    ASSERT_GT(f.segment<3>(3 * i).norm(), 1.0) << "node " << i << " is pushed";
+    Eigen::Matrix3d K;
+    ASSERT_TRUE(bone_contact_stiffness(contact, bodies, i, x0.data(), K));
+    EXPECT_LT((K - K.transpose()).norm(), 1e-12);
+    EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(K).eigenvalues().minCoeff(),
+              -1e-9);  // positive semi-definite
+    const double h = 1e-7;
+    for (int d = 0; d < 3; ++d) {
+      Eigen::VectorXd xp = x0, xm = x0;
+      xp[3 * i + d] += h;
+      xm[3 * i + d] -= h;
+      const double dE = (bone_contact_energy(contact, bodies, xp.data()) -
+                         bone_contact_energy(contact, bodies, xm.data())) /
+                        (2 * h);
+      EXPECT_NEAR(f[3 * i + d], -dE, 1e-6 * f.segment<3>(3 * i).norm()) << i << "," << d;
+      Eigen::VectorXd fp = Eigen::VectorXd::Zero(9), fm = Eigen::VectorXd::Zero(9);
+      add_bone_contact_force(contact, bodies, i, xp.data(), fp.data());
+      add_bone_contact_force(contact, bodies, i, xm.data(), fm.data());
+      const Vec3 column = -(fp - fm).segment<3>(3 * i) / (2 * h);
+      EXPECT_LT((column - K.col(d)).norm(), 1e-6 * K.norm()) << i << "," << d;
+    }
+  }
+}
+
+// One node of mass m under gravity on the top face of a bone box: it comes to rest where
+// the contact carries its weight, delta = m g / k_c below the face, under backward Euler
+// and BDF2 (whose Newton matrices now hold k_c n n^T).
+TEST(BoneContact, ANodeRestingOnBoneSinksByItsWeightOverTheStiffness) {
+  const double m = 2e-4, g = 9.81, k = 800.0;  // delta = 2.45 um
+  for (Method method : {Method::kBackwardEuler, Method::kBdf2}) {
+    SkinModel model;
+    model.mass_kg = {m};
+    model.gravity = Vec3(0, -g, 0);
+    model.node_damping = 0.05;
+    finalize_skin_model(model);
+    SkinState s;
+    s.x_W = Eigen::Vector3d(0.001, 0.0005, 0.002);  // 0.5 mm above the face y = 0
+    s.v_W = Eigen::Vector3d::Zero();
+    model.bone_contact = make_bone_contact(
+        {box_piece(Vec3(-0.01, -0.02, -0.01), Vec3(0.01, 0.0, 0.01), BodyId::kSkull)}, s.x_W, k,
+        0.01);
+    ASSERT_EQ(model.bone_contact.nodes.size(), 1u);
+    IntegratorConfig c;
+    c.method = method;
+    c.dt_s = 1e-3;
+    c.newton_tol_m = 1e-11;  // far below the 2.45 um asked for
+    Integrator integ(model, c);
+    integ.reset(s);
+    const StaticBodies still;
+    ASSERT_TRUE(integ.advance_to(s, still, 3.0).ok());
+    EXPECT_NEAR(s.x_W.y(), -m * g / k, 1e-3 * m * g / k) << method_name(method);
+    EXPECT_NEAR(s.x_W.x(), 0.001, 1e-12);
+  }
+}
+
+// The k-DOP of the piece of a wedge: every mandible vertex lies in (or on) the union of
+// the pieces, and the union hugs the bone: points 3 mm outside the mesh along its
+// vertex normals are outside every piece for most vertices (the pieces are convex and
+// the bone is not, so vertices in concave spots, the sigmoid notch, the lingual side of
+// the arch, the necks under the condyles, have their outside points covered).
+TEST(BoneContact, TheMandiblesPiecesCoverItAndHugIt) {
+  const json eat = json::parse(std::ifstream(kAssets + "/scenes/eat.json"));
+  const Scene scene = parse_scene(eat.dump(), kAssets + "/scenes/eat.json");
+  std::vector<Vec3> v;
+  std::vector<std::array<int, 3>> t;
+  for (const TriangleMesh& m : scene.jaw->geometry->mandible) {
+    const int base = static_cast<int>(v.size());
+    v.insert(v.end(), m.vertices.begin(), m.vertices.end());
+    for (const auto& tri : m.triangles) t.push_back({tri[0] + base, tri[1] + base, tri[2] + base});
+  }
+  const std::vector<ConvexPiece> pieces = wedge_pieces(v, t, BodyId::kMandible, WedgeSlicing{});
+  EXPECT_GT(pieces.size(), 32u);  // 16 wedges x 3 bands, less the empty cells
+  EXPECT_LE(pieces.size(), 48u);
+  std::vector<Vec3> normal(v.size(), Vec3::Zero());
+  for (const auto& tri : t) {
+    const Vec3 n = (v[tri[1]] - v[tri[0]]).cross(v[tri[2]] - v[tri[0]]);
+    for (int c : tri) normal[c] += n;
+  }
+  int uncovered = 0, outside_far = 0;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    double deepest = -1.0, deepest_out = -1.0;
+    int plane = -1;
+    const Vec3 out = v[i] + 0.003 * normal[i].normalized();
+    for (const ConvexPiece& p : pieces) {
+      deepest = std::max(deepest, p.depth(v[i], plane));
+      deepest_out = std::max(deepest_out, p.depth(out, plane));
+    }
+    uncovered += deepest < -1e-12;
+    outside_far += deepest_out < 0.0;
+  }
+  EXPECT_EQ(uncovered, 0);
+  EXPECT_GT(outside_far, 0.8 * v.size());  // measured 82 %
+}
+
+// eat.json's scene with the face mesh and face keys replaced.
+json eat_with(const std::string& mesh, const json& keys) {
+  json j = json::parse(std::ifstream(kAssets + "/scenes/eat.json"));
+  j["skin"]["face"]["mesh"] = mesh;
+  for (const auto& [key, value] : keys.items()) j["skin"]["face"][key] = value;
+  return j;
+}
+
+// Off unless asked for; on, the head at rest is untouched: no tested node starts inside
+// a piece (pairs that would are left out), so the net force at t = 0 is bit for bit the
+// one without contact.
+TEST(BoneContact, OffByDefaultAndTheHeadAtRestIsUntouched) {
+  const std::string file = kAssets + "/scenes/eat.json";
+  const Scene off = parse_scene(eat_with("../meshes/head.glb", json::object()).dump(), file);
+  EXPECT_TRUE(off.skin->bone_contact.empty());
+  const Scene on = parse_scene(
+      eat_with("../meshes/head.glb", {{"bone_contact", {{"ks_N_m", 2000}}}}).dump(), file);
+  const BoneContact& c = on.skin->bone_contact;
+  EXPECT_EQ(c.pieces.size(), 40u);
+  // A few nodes lie inside a piece grown by the margin at rest, where a piece's hull
+  // fills a concave spot of the bone beside the molars and over the ramus (measured 45
+  // pairs): they are left out of that piece, so the rest state is the same.
+  EXPECT_GT(c.excluded_at_rest, 0);
+  EXPECT_LT(c.excluded_at_rest, 0.02 * c.nodes.size());
+  AllBodyKinematics bodies{};
+  StaticBodies().kinematics(0.0, bodies);
+  EXPECT_EQ(bone_contact_max_depth(c, bodies, on.initial.x_W.data()), 0.0);
+  Eigen::VectorXd f_on(on.initial.x_W.size()), f_off(on.initial.x_W.size());
+  compute_net_forces(*on.skin, bodies, on.initial.x_W.data(), on.initial.v_W.data(), f_on.data());
+  compute_net_forces(*off.skin, bodies, off.initial.x_W.data(), off.initial.v_W.data(),
+                     f_off.data());
+  EXPECT_TRUE(f_on == f_off);
+}
+
+TEST(BoneContact, BadKeysAreRefusedWithTheirKey) {
+  const std::vector<std::pair<json, std::string>> cases = {
+      {{{"ks_N_m", -5}}, "s.json: skin.face.bone_contact.ks_N_m: must be > 0, got -5"},
+      {{{"ks_N_m", 0}}, "s.json: skin.face.bone_contact.ks_N_m: must be > 0, got 0"},
+      {{{"margin_m", -0.001}}, "s.json: skin.face.bone_contact.margin_m: must be >= 0, got -0.001"},
+      {{{"reach_m", -1}}, "s.json: skin.face.bone_contact.reach_m: must be >= 0, got -1"},
+      {{{"pieces", 0}}, "s.json: skin.face.bone_contact.pieces: must be in [1, 256], got 0"},
+      {{{"directions", 3}},
+       "s.json: skin.face.bone_contact.directions: must be in [6, 4096], got 3"},
+      {{{"stiffness", 3}},
+       "s.json: skin.face.bone_contact.stiffness: unknown key (expected one of: ks_N_m, "
+       "margin_m, reach_m, pieces, bands, directions)"},
+  };
+  for (const auto& [keys, message] : cases) {
+    try {
+      parse_scene(eat_with("../meshes/face_coarse.glb", {{"bone_contact", keys}}).dump(),
+                  kAssets + "/scenes/s.json");
+      ADD_FAILURE() << "no error for " << keys.dump();
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(what.substr(what.find("s.json")), message);
+    }
+  }
+  // A scene without a jaw has no mandible to contact.
+  json j = eat_with("../meshes/face_coarse.glb", {{"bone_contact", json::object()}});
+  j.erase("jaw");
+  j["kinematic_motion"] = {{"body", "mandible"}, {"axis", {1, 0, 0}}, {"amplitude_rad", 0.1}};
+  try {
+    parse_scene(j.dump(), kAssets + "/scenes/s.json");
+    ADD_FAILURE() << "no error without a jaw";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.substr(what.find("s.json")),
+              "s.json: skin.face.bone_contact: needs a 'jaw' with a mandible mesh: the skin "
+              "contacts that bone");
+  }
+}
+
+}  // namespace
+}  // namespace jawsim
