@@ -78,65 +78,72 @@ TEST(BoneContact, ForceAndJacobianMatchFiniteDifferences) {
                                       Vec3(0.005, -0.002, 0.027)};
   Eigen::VectorXd x0(9);
   for (int i = 0; i < 3; ++i) x0.segment<3>(3 * i) = X * inside_B[i];
-  const BoneContact contact = make_bone_contact({c}, Eigen::VectorXd::Constant(9, 1.0), 1500.0,
-                                                10.0);  // rest far outside: all tested
-  ASSERT_EQ(contact.nodes.size(), 3u);
-  for (int i = 0; i < 3; ++i) {
-    Eigen::VectorXd f = Eigen::VectorXd::Zero(9);
-    add_bone_contact_force(contact, bodies, i, x0.data(), f.data());
-    ASSERT_GT(f.segment<3>(3 * i).norm(), 1.0) << "node " << i << " is pushed";
-    Eigen::Matrix3d K;
-    ASSERT_TRUE(bone_contact_stiffness(contact, bodies, i, x0.data(), K));
-    EXPECT_LT((K - K.transpose()).norm(), 1e-12);
-    EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(K).eigenvalues().minCoeff(),
-              -1e-9);  // positive semi-definite
-    const double h = 1e-7;
-    for (int d = 0; d < 3; ++d) {
-      Eigen::VectorXd xp = x0, xm = x0;
-      xp[3 * i + d] += h;
-      xm[3 * i + d] -= h;
-      const double dE = (bone_contact_energy(contact, bodies, xp.data()) -
-                         bone_contact_energy(contact, bodies, xm.data())) /
-                        (2 * h);
-      EXPECT_NEAR(f[3 * i + d], -dE, 1e-6 * f.segment<3>(3 * i).norm()) << i << "," << d;
-      Eigen::VectorXd fp = Eigen::VectorXd::Zero(9), fm = Eigen::VectorXd::Zero(9);
-      add_bone_contact_force(contact, bodies, i, xp.data(), fp.data());
-      add_bone_contact_force(contact, bodies, i, xm.data(), fm.data());
-      const Vec3 column = -(fp - fm).segment<3>(3 * i) / (2 * h);
-      EXPECT_LT((column - K.col(d)).norm(), 1e-6 * K.norm()) << i << "," << d;
+  // s = 0 (plain penalty) and s = 5 mm (all three depths of 3 mm on the smooth rise) and
+  // s = 1 mm (beyond it).
+  for (double smooth : {0.0, 0.005, 0.001}) {
+    const BoneContact contact = make_bone_contact({c}, Eigen::VectorXd::Constant(9, 1.0), 1500.0,
+                                                  10.0, smooth);  // rest far outside: all tested
+    ASSERT_EQ(contact.nodes.size(), 3u);
+    for (int i = 0; i < 3; ++i) {
+      Eigen::VectorXd f = Eigen::VectorXd::Zero(9);
+      add_bone_contact_force(contact, bodies, i, x0.data(), f.data());
+      ASSERT_GT(f.segment<3>(3 * i).norm(), 0.5) << "node " << i << " is pushed";
+      Eigen::Matrix3d K;
+      ASSERT_TRUE(bone_contact_stiffness(contact, bodies, i, x0.data(), K));
+      EXPECT_LT((K - K.transpose()).norm(), 1e-12);
+      EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(K).eigenvalues().minCoeff(),
+                -1e-9);  // positive semi-definite
+      const double h = 1e-7;
+      for (int d = 0; d < 3; ++d) {
+        Eigen::VectorXd xp = x0, xm = x0;
+        xp[3 * i + d] += h;
+        xm[3 * i + d] -= h;
+        const double dE = (bone_contact_energy(contact, bodies, xp.data()) -
+                           bone_contact_energy(contact, bodies, xm.data())) /
+                          (2 * h);
+        EXPECT_NEAR(f[3 * i + d], -dE, 1e-6 * f.segment<3>(3 * i).norm()) << i << "," << d;
+        Eigen::VectorXd fp = Eigen::VectorXd::Zero(9), fm = Eigen::VectorXd::Zero(9);
+        add_bone_contact_force(contact, bodies, i, xp.data(), fp.data());
+        add_bone_contact_force(contact, bodies, i, xm.data(), fm.data());
+        const Vec3 column = -(fp - fm).segment<3>(3 * i) / (2 * h);
+        EXPECT_LT((column - K.col(d)).norm(), 1e-6 * K.norm()) << i << "," << d;
+      }
     }
   }
 }
 
 // One node of mass m under gravity on the top face of a bone box: it comes to rest where
-// the contact carries its weight, delta = m g / k_c below the face, under backward Euler
-// and BDF2 (whose Newton matrices now hold k_c n n^T).
+// the contact carries its weight, delta = m g / k_c below the face (plus s / 2 with the
+// smooth onset), under backward Euler and BDF2 (whose Newton matrices now hold
+// F'(delta) n n^T).
 TEST(BoneContact, ANodeRestingOnBoneSinksByItsWeightOverTheStiffness) {
-  const double m = 2e-4, g = 9.81, k = 800.0;  // delta = 2.45 um
-  for (Method method : {Method::kBackwardEuler, Method::kBdf2}) {
-    SkinModel model;
-    model.mass_kg = {m};
-    model.gravity = Vec3(0, -g, 0);
-    model.node_damping = 0.05;
-    finalize_skin_model(model);
-    SkinState s;
-    s.x_W = Eigen::Vector3d(0.001, 0.0005, 0.002);  // 0.5 mm above the face y = 0
-    s.v_W = Eigen::Vector3d::Zero();
-    model.bone_contact = make_bone_contact(
-        {box_piece(Vec3(-0.01, -0.02, -0.01), Vec3(0.01, 0.0, 0.01), BodyId::kSkull)}, s.x_W, k,
-        0.01);
-    ASSERT_EQ(model.bone_contact.nodes.size(), 1u);
-    IntegratorConfig c;
-    c.method = method;
-    c.dt_s = 1e-3;
-    c.newton_tol_m = 1e-11;  // far below the 2.45 um asked for
-    Integrator integ(model, c);
-    integ.reset(s);
-    const StaticBodies still;
-    ASSERT_TRUE(integ.advance_to(s, still, 3.0).ok());
-    EXPECT_NEAR(s.x_W.y(), -m * g / k, 1e-3 * m * g / k) << method_name(method);
-    EXPECT_NEAR(s.x_W.x(), 0.001, 1e-12);
-  }
+  const double m = 2e-4, g = 9.81, k = 800.0;  // m g / k = 2.45 um
+  for (double smooth : {0.0, 2e-6})
+    for (Method method : {Method::kBackwardEuler, Method::kBdf2}) {
+      SkinModel model;
+      model.mass_kg = {m};
+      model.gravity = Vec3(0, -g, 0);
+      model.node_damping = 0.05;
+      finalize_skin_model(model);
+      SkinState s;
+      s.x_W = Eigen::Vector3d(0.001, 0.0005, 0.002);  // 0.5 mm above the face y = 0
+      s.v_W = Eigen::Vector3d::Zero();
+      model.bone_contact = make_bone_contact(
+          {box_piece(Vec3(-0.01, -0.02, -0.01), Vec3(0.01, 0.0, 0.01), BodyId::kSkull)}, s.x_W, k,
+          0.01, smooth);
+      ASSERT_EQ(model.bone_contact.nodes.size(), 1u);
+      IntegratorConfig c;
+      c.method = method;
+      c.dt_s = 1e-3;
+      c.newton_tol_m = 1e-11;  // far below the 2.45 um asked for
+      Integrator integ(model, c);
+      integ.reset(s);
+      const StaticBodies still;
+      ASSERT_TRUE(integ.advance_to(s, still, 3.0).ok());
+      const double delta = m * g / k + smooth / 2;  // m g / k >= s / 2 here
+      EXPECT_NEAR(s.x_W.y(), -delta, 1e-3 * delta) << method_name(method) << " s " << smooth;
+      EXPECT_NEAR(s.x_W.x(), 0.001, 1e-12);
+    }
 }
 
 // The k-DOP of the piece of a wedge: every mandible vertex lies in (or on) the union of
@@ -216,6 +223,7 @@ TEST(BoneContact, BadKeysAreRefusedWithTheirKey) {
   const std::vector<std::pair<json, std::string>> cases = {
       {{{"ks_N_m", -5}}, "s.json: skin.face.bone_contact.ks_N_m: must be > 0, got -5"},
       {{{"ks_N_m", 0}}, "s.json: skin.face.bone_contact.ks_N_m: must be > 0, got 0"},
+      {{{"smooth_m", -1e-4}}, "s.json: skin.face.bone_contact.smooth_m: must be >= 0, got -0.0001"},
       {{{"margin_m", -0.001}}, "s.json: skin.face.bone_contact.margin_m: must be >= 0, got -0.001"},
       {{{"reach_m", -1}}, "s.json: skin.face.bone_contact.reach_m: must be >= 0, got -1"},
       {{{"pieces", 0}}, "s.json: skin.face.bone_contact.pieces: must be in [1, 256], got 0"},
@@ -223,7 +231,7 @@ TEST(BoneContact, BadKeysAreRefusedWithTheirKey) {
        "s.json: skin.face.bone_contact.directions: must be in [6, 4096], got 3"},
       {{{"stiffness", 3}},
        "s.json: skin.face.bone_contact.stiffness: unknown key (expected one of: ks_N_m, "
-       "margin_m, reach_m, pieces, bands, directions)"},
+       "smooth_m, margin_m, reach_m, pieces, bands, directions)"},
   };
   for (const auto& [keys, message] : cases) {
     try {

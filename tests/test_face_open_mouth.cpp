@@ -522,11 +522,17 @@ TEST(FaceOpenMouth, OnTheHeadAnchorsInProportionToAreaHoldTheScalpWithinAMillime
 // the most strained), turned over 43 -> 48 (the folds at the neck's cut behind the
 // angles of the jaw, which the ramus swings back into, stay: no frame can move that
 // skin out of the bone's way; contact would).
-TEST(FaceOpenMouth, OnTheHeadTranslatingSubmentalFramesCutTheMandibleLess) {
-  const OpenMouth& turn = open_mouth_head_eat();
-  const OpenMouth translate =
+// The head on eat.json's keys with area anchors and translating frames: one run shared.
+const OpenMouth& open_mouth_head_translate() {
+  static const OpenMouth o =
       open_mouth(BlendPath::kArc, -1.0, "../meshes/head.glb",
                  {{"anchor_area_m2", 2.5e-5}, {"submental_frames", "translate"}}, true);
+  return o;
+}
+
+TEST(FaceOpenMouth, OnTheHeadTranslatingSubmentalFramesCutTheMandibleLess) {
+  const OpenMouth& turn = open_mouth_head_eat();
+  const OpenMouth& translate = open_mouth_head_translate();
   EXPECT_GT(translate.opening_rad, 37.0 * M_PI / 180.0);
   EXPECT_GT(turn.through_mandible, 90);  // the check can fail
   EXPECT_LT(translate.through_mandible, 0.75 * turn.through_mandible);
@@ -535,6 +541,32 @@ TEST(FaceOpenMouth, OnTheHeadTranslatingSubmentalFramesCutTheMandibleLess) {
   EXPECT_LE(translate.share_above_30, 0.01);
   EXPECT_LT(translate.upper_face_motion_m, 1e-3);
   EXPECT_EQ(translate.through_upper_teeth + translate.through_lower_teeth, 0);
+}
+
+// Skin-bone contact (skin.face.bone_contact, README "The bundled head", seventh pass):
+// the submental skin that the mandible's lower border passed through (68 triangles on
+// the translating frames alone) is pushed out of the bone's convex pieces and slides
+// over it: no triangle through the mandible, with the strain, the upper face and the
+// teeth as they were. Measured: 0 through the mandible, largest strain 0.51, 0.58 % of
+// the edges above 0.3, 0.69 mm above the eyes. What it does not remove: the folds at
+// the neck's cut behind the angles of the jaw and under the chin (49 turned over
+// against 48), which the blend frames make, not the bone.
+TEST(FaceOpenMouth, OnTheHeadBoneContactKeepsTheSkinOutOfTheMandible) {
+  const OpenMouth& translate = open_mouth_head_translate();
+  const OpenMouth contact = open_mouth(BlendPath::kArc, -1.0, "../meshes/head.glb",
+                                       {{"anchor_area_m2", 2.5e-5},
+                                        {"submental_frames", "translate"},
+                                        {"bone_contact", {{"ks_N_m", 2000}}}},
+                                       true);
+  EXPECT_GT(contact.opening_rad, 37.0 * M_PI / 180.0);
+  EXPECT_GT(translate.through_mandible, 30);  // the check can fail
+  EXPECT_EQ(contact.through_mandible, 0);
+  EXPECT_EQ(contact.through_upper_teeth + contact.through_lower_teeth + contact.through_skull, 0);
+  EXPECT_EQ(contact.nodes_in_teeth, 0);
+  EXPECT_LE(contact.max_strain, 0.6);
+  EXPECT_LE(contact.share_above_30, 0.02);
+  EXPECT_LT(contact.upper_face_motion_m, 1e-3);
+  EXPECT_LT(contact.inverted, translate.inverted + 10);  // not more folds than before
 }
 
 // Issue 15's goals at eat.json's widest opening, on eat.json's own setting (harmonic

@@ -25,9 +25,26 @@ bool ConvexPiece::operator==(const ConvexPiece& o) const {
 }
 
 bool BoneContact::operator==(const BoneContact& o) const {
-  return ks_N_m == o.ks_N_m && pieces == o.pieces && nodes == o.nodes &&
+  return ks_N_m == o.ks_N_m && smooth_m == o.smooth_m && pieces == o.pieces && nodes == o.nodes &&
          piece_start == o.piece_start && piece_index == o.piece_index &&
          excluded_at_rest == o.excluded_at_rest;
+}
+
+// The penalty's profile in the depth delta > 0, with s = smooth_m (header):
+//   E = k delta^3 / (6 s)                 for delta < s,
+//   E = k (delta^2 / 2 - s delta / 2 + s^2 / 6)   beyond;
+// its derivatives are the force magnitude and the stiffness below, both continuous at s.
+double BoneContact::energy(double delta) const {
+  const double k = ks_N_m, sm = smooth_m;
+  if (delta < sm) return k * delta * delta * delta / (6.0 * sm);
+  return k * (0.5 * delta * delta - 0.5 * sm * delta + sm * sm / 6.0);
+}
+double BoneContact::force(double delta) const {
+  const double sm = smooth_m;
+  return delta < sm ? ks_N_m * delta * delta / (2.0 * sm) : ks_N_m * (delta - 0.5 * sm);
+}
+double BoneContact::stiffness(double delta) const {
+  return delta < smooth_m ? ks_N_m * delta / smooth_m : ks_N_m;
 }
 
 namespace {
@@ -61,9 +78,10 @@ void for_each_contact(const BoneContact& contact, const AllBodyKinematics& bodie
 }  // namespace
 
 BoneContact make_bone_contact(std::vector<ConvexPiece> pieces, const Eigen::VectorXd& x0,
-                              double ks_N_m, double reach_m) {
+                              double ks_N_m, double reach_m, double smooth_m) {
   BoneContact c;
   c.ks_N_m = ks_N_m;
+  c.smooth_m = smooth_m;
   c.pieces = std::move(pieces);
   const int n = static_cast<int>(x0.size() / 3);
   c.piece_start.assign(n + 1, 0);
@@ -90,9 +108,9 @@ BoneContact make_bone_contact(std::vector<ConvexPiece> pieces, const Eigen::Vect
 
 void add_bone_contact_force(const BoneContact& contact, const AllBodyKinematics& bodies, int i,
                             const double* x, double* f) {
-  const double k = contact.ks_N_m;
   for_each_contact(contact, bodies, i, x, [&](double delta, const Vec3& n_W) {
-    for (int d = 0; d < 3; ++d) f[3 * i + d] += k * delta * n_W[d];
+    const double magnitude = contact.force(delta);
+    for (int d = 0; d < 3; ++d) f[3 * i + d] += magnitude * n_W[d];
   });
 }
 
@@ -104,9 +122,9 @@ void add_bone_contact_forces(const BoneContact& contact, const AllBodyKinematics
 bool bone_contact_stiffness(const BoneContact& contact, const AllBodyKinematics& bodies, int i,
                             const double* x, Eigen::Matrix3d& K) {
   bool active = false;
-  for_each_contact(contact, bodies, i, x, [&](double, const Vec3& n_W) {
+  for_each_contact(contact, bodies, i, x, [&](double delta, const Vec3& n_W) {
     if (!active) K.setZero();
-    K.noalias() += contact.ks_N_m * n_W * n_W.transpose();
+    K.noalias() += contact.stiffness(delta) * n_W * n_W.transpose();
     active = true;
   });
   return active;
@@ -117,7 +135,7 @@ double bone_contact_energy(const BoneContact& contact, const AllBodyKinematics& 
   double e = 0.0;
   for (int i : contact.nodes) {
     for_each_contact(contact, bodies, i, x,
-                     [&](double delta, const Vec3&) { e += 0.5 * contact.ks_N_m * delta * delta; });
+                     [&](double delta, const Vec3&) { e += contact.energy(delta); });
   }
   return e;
 }

@@ -99,11 +99,12 @@ FaceSkinParams read_params(const JsonReader& r, const Vec3& gravity) {
 // mesh cut into wedges along the arch (convex_pieces.hpp). Off unless the key is given.
 void read_bone_contact(const JsonReader& r, const JawGeometry* jaw, FaceSkin& skin,
                        std::vector<std::string>& warnings) {
-  r.expect_object({"ks_N_m", "margin_m", "reach_m", "pieces", "bands", "directions"});
+  r.expect_object({"ks_N_m", "smooth_m", "margin_m", "reach_m", "pieces", "bands", "directions"});
   if (!jaw || jaw->mandible.empty())
     r.fail("needs a 'jaw' with a mandible mesh: the skin contacts that bone");
   const double ks = r.number("ks_N_m", kDefaultBoneContactKs, Range::kPositive);
   const double reach = r.number("reach_m", 0.05, Range::kNonNegative);
+  const double smooth = r.number("smooth_m", 0.0005, Range::kNonNegative);
   WedgeSlicing slicing;
   slicing.margin_m = r.number("margin_m", 0.002, Range::kNonNegative);
   slicing.pieces = r.integer("pieces", slicing.pieces, 1, 256);
@@ -118,8 +119,9 @@ void read_bone_contact(const JsonReader& r, const JawGeometry* jaw, FaceSkin& sk
   }
   // The mandible's body frame is the head frame at t = 0 (BodyMotion convention), in
   // which the rig's meshes are given.
-  skin.model.bone_contact = make_bone_contact(
-      wedge_pieces(vertices, triangles, BodyId::kMandible, slicing), skin.initial.x_W, ks, reach);
+  skin.model.bone_contact =
+      make_bone_contact(wedge_pieces(vertices, triangles, BodyId::kMandible, slicing),
+                        skin.initial.x_W, ks, reach, smooth);
   if (skin.model.bone_contact.excluded_at_rest > 0) {
     warnings.push_back(
         r.file() + ": " + r.path() + ": " +

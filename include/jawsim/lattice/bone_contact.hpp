@@ -19,13 +19,19 @@
 /// (convex_pieces.hpp) follows it to a fraction of a millimetre.
 ///
 /// Force (per node and piece, while delta > 0):
-///   f = k_c delta n_W,   n_W = R_WB n_k*,   k* = argmax_k (n_k . p_B - d_k),
-/// the gradient of the energy E = k_c delta^2 / 2 (d delta / dx = -n_W). Its Jacobian
-/// -df/dx = k_c n_W n_W^T is exact within a face region (the kink where the nearest
-/// face changes has measure zero), symmetric positive semi-definite, and lies on the
-/// node's own 3x3 diagonal block: the Newton matrix keeps its pattern and stays
-/// positive definite, so backward Euler and BDF2 keep working. No damping: the skin's
-/// dashpots and node damping act on the contact as on everything else.
+///   f = F(delta) n_W,   n_W = R_WB n_k*,   k* = argmax_k (n_k . p_B - d_k),
+/// the gradient of an energy E(delta) (d delta / dx = -n_W), with F = k_c delta beyond
+/// a smoothing depth s and F = k_c delta^2 / (2 s) below it (then k_c (delta - s/2)
+/// beyond, so F and its slope are continuous): a plain penalty's stiffness jumps from 0
+/// to k_c as a node touches, and Newton's iteration then cycles between "in" and "out"
+/// (measured on the head: BDF2 at 1/60 s stopped at 8 deg of opening with s = 0 and a
+/// 3 mm margin). Its Jacobian -df/dx = F'(delta) n_W n_W^T is exact within a face
+/// region (the kink where the nearest face changes has measure zero), symmetric
+/// positive semi-definite, and lies on the node's own 3x3 diagonal block: the Newton
+/// matrix keeps its pattern and stays positive definite, so backward Euler and BDF2
+/// keep working. No damping: the skin's dashpots and node damping act on the contact
+/// as on everything else. A node resting on bone under a load L sinks to
+/// delta = L / k_c + s / 2 (for L >= k_c s / 2).
 ///
 /// Cost. Only nodes that can reach the bone are tested (decided once, from the rest
 /// state: within reach_m of a piece's box), and per node and piece a box reject in B
@@ -56,7 +62,8 @@ struct ConvexPiece {
 /// The skin's contact with bone: pieces and which nodes are tested against which.
 /// Empty (no pieces, no nodes): off, and nothing is evaluated.
 struct BoneContact {
-  double ks_N_m = 0.0;  ///< k_c, N/m, > 0 when on
+  double ks_N_m = 0.0;    ///< k_c, N/m, > 0 when on
+  double smooth_m = 0.0;  ///< s: depth over which the stiffness rises to k_c, m, >= 0
   std::vector<ConvexPiece> pieces;
   /// The nodes that can reach some piece, ascending.
   std::vector<int> nodes;
@@ -68,15 +75,19 @@ struct BoneContact {
   int excluded_at_rest = 0;
 
   bool empty() const { return nodes.empty(); }
+  /// E(delta), F(delta) = E'(delta) and F'(delta) above, for delta > 0.
+  double energy(double delta) const;
+  double force(double delta) const;
+  double stiffness(double delta) const;
   bool operator==(const BoneContact& o) const;
 };
 
 /// The contact of `pieces` with the nodes at rest positions x0 (3n, world = body frames
 /// at t = 0): node i is tested against piece p when it lies within reach_m of p's box
 /// and not inside p (those pairs are counted in excluded_at_rest).
-/// ks_N_m > 0, reach_m >= 0.
+/// ks_N_m > 0, reach_m >= 0, smooth_m >= 0.
 BoneContact make_bone_contact(std::vector<ConvexPiece> pieces, const Eigen::VectorXd& x0,
-                              double ks_N_m, double reach_m);
+                              double ks_N_m, double reach_m, double smooth_m = 0.0);
 
 /// Adds the contact force on node i (x: 3n positions, f: 3n forces) from every piece
 /// it is tested against. No allocation.
@@ -85,11 +96,11 @@ void add_bone_contact_force(const BoneContact& contact, const AllBodyKinematics&
 /// The same for every tested node.
 void add_bone_contact_forces(const BoneContact& contact, const AllBodyKinematics& bodies,
                              const double* x, double* f);
-/// -df/dx of node i's contact force: sum of k_c n_W n_W^T over its active contacts.
+/// -df/dx of node i's contact force: sum of F'(delta) n_W n_W^T over its active contacts.
 /// Returns false (K untouched) when none is active.
 bool bone_contact_stiffness(const BoneContact& contact, const AllBodyKinematics& bodies, int i,
                             const double* x, Eigen::Matrix3d& K);
-/// Sum of k_c delta^2 / 2 over the active contacts, J.
+/// Sum of E(delta) over the active contacts, J.
 double bone_contact_energy(const BoneContact& contact, const AllBodyKinematics& bodies,
                            const double* x);
 /// Deepest penetration over all tested nodes, m (0 when none is inside).
