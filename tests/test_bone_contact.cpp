@@ -207,6 +207,8 @@ TEST(BoneContact, OffByDefaultAndTheHeadAtRestIsUntouched) {
   // A few nodes lie inside a piece grown by the margin at rest, where a piece's hull
   // fills a concave spot of the bone beside the molars and over the ramus (measured 45
   // pairs): they are left out of that piece, so the rest state is the same.
+  std::printf("head.glb: %zu of %d nodes tested against %zu pieces, %d pairs left out at rest\n",
+              c.nodes.size(), on.skin->node_count(), c.pieces.size(), c.excluded_at_rest);
   EXPECT_GT(c.excluded_at_rest, 0);
   EXPECT_LT(c.excluded_at_rest, 0.02 * c.nodes.size());
   AllBodyKinematics bodies{};

@@ -547,9 +547,9 @@ TEST(FaceOpenMouth, OnTheHeadTranslatingSubmentalFramesCutTheMandibleLess) {
 // the submental skin that the mandible's lower border passed through (68 triangles on
 // the translating frames alone) is pushed out of the bone's convex pieces and slides
 // over it: no triangle through the mandible, with the strain, the upper face and the
-// teeth as they were. Measured: 0 through the mandible, largest strain 0.51, 0.58 % of
+// teeth as they were. Measured: 0 through the mandible, largest strain 0.51, 0.57 % of
 // the edges above 0.3, 0.69 mm above the eyes. What it does not remove: the folds at
-// the neck's cut behind the angles of the jaw and under the chin (49 turned over
+// the neck's cut behind the angles of the jaw and under the chin (54 turned over
 // against 48), which the blend frames make, not the bone.
 TEST(FaceOpenMouth, OnTheHeadBoneContactKeepsTheSkinOutOfTheMandible) {
   const OpenMouth& translate = open_mouth_head_translate();

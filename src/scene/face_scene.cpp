@@ -104,7 +104,7 @@ void read_bone_contact(const JsonReader& r, const JawGeometry* jaw, FaceSkin& sk
     r.fail("needs a 'jaw' with a mandible mesh: the skin contacts that bone");
   const double ks = r.number("ks_N_m", kDefaultBoneContactKs, Range::kPositive);
   const double reach = r.number("reach_m", 0.05, Range::kNonNegative);
-  const double smooth = r.number("smooth_m", 0.0005, Range::kNonNegative);
+  const double smooth = r.number("smooth_m", 0.002, Range::kNonNegative);
   WedgeSlicing slicing;
   slicing.margin_m = r.number("margin_m", 0.002, Range::kNonNegative);
   slicing.pieces = r.integer("pieces", slicing.pieces, 1, 256);

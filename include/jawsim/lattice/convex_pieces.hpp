@@ -24,10 +24,10 @@
 /// direction and its nearest u_k it exceeds conv(P) by at most about
 /// extent * (1 - cos theta) at a corner and by nothing on a face whose normal is one of
 /// the u_k. Directions: a Fibonacci sphere of `directions` points (nearly even spacing,
-/// about sqrt(4 pi / N) rad: 18 deg at 128), the six axes (so the box of the piece is
-/// read off its planes) and the wedge's two side normals. Why not the exact hull: its
-/// face count grows with the mesh (every facet of the curved surface is one), whereas a
-/// k-DOP's is fixed, and the looseness is below the margin the contact keeps anyway; it
+/// about sqrt(4 pi / N) rad apart, 18 deg at 128; every direction within 12.8 deg of one), the six
+/// axes (so the box of the piece is read off its planes) and the wedge's two side normals. Why not
+/// the exact hull: its face count grows with the mesh (every facet of the curved surface is one),
+/// whereas a k-DOP's is fixed, and the looseness is below the margin the contact keeps anyway; it
 /// needs no hull library in this stage (Bullet stays in its adapters).
 
 #include "jawsim/lattice/bone_contact.hpp"
