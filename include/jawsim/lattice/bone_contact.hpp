@@ -16,7 +16,9 @@
 /// the exact one there, not a finite difference of a sampled field), and the pieces move
 /// rigidly with their body at no cost (a node is taken into B, p_B = R_WB^T (x - o_WB)).
 /// The bone is not convex; a decomposition into pieces along its arch
-/// (convex_pieces.hpp) follows it to a fraction of a millimetre.
+/// (convex_pieces.hpp) follows its convex parts (the lower border, the chin, the outer
+/// faces of the body and the rami) and fills its concave spots (the sigmoid notch, the
+/// lingual side of the arch).
 ///
 /// Force (per node and piece, while delta > 0):
 ///   f = F(delta) n_W,   n_W = R_WB n_k*,   k* = argmax_k (n_k . p_B - d_k),
