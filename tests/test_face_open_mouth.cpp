@@ -302,8 +302,8 @@ json former_band_keys() {
           {"modiolus_radius_m", 0.0}};
 }
 
-// scene_integrator: eat.json's own integrator (BDF2 at 1/60 s) instead of the former
-// RK4 at 0.5 ms with sleeping.
+// scene_integrator: eat.json's own integrator (BDF2 at 1/30 s; 1/60 s on the head) instead of the
+// former RK4 at 0.5 ms with sleeping.
 OpenMouth open_mouth(BlendPath path, double corner_radius_m = -1.0, const std::string& mesh = "",
                      const json& face_keys = json::object(), bool scene_integrator = false) {
   const std::string eat = kAssets + "/scenes/eat.json";
@@ -326,6 +326,12 @@ OpenMouth open_mouth(BlendPath path, double corner_radius_m = -1.0, const std::s
   if (const char* extra = std::getenv("JAWSIM_OPEN_MOUTH_FACE_KEYS")) {  // experiments
     const json keys = json::parse(extra);
     for (const auto& [key, value] : keys.items()) j["skin"]["face"][key] = value;
+  }
+  // The head's figures on eat.json's integrator were measured at its former 1/60 s: at
+  // eat.json's 1/30 s BDF2's Newton iteration stops on the head at 0.37 s.
+  if (scene_integrator &&
+      j["skin"]["face"].value("mesh", std::string()).find("head") != std::string::npos) {
+    j["integrator"]["dt_s"] = 1.0 / 60.0;
   }
   const Scene scene = parse_scene(j.dump(), eat);
   Recorder rec;

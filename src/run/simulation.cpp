@@ -50,12 +50,24 @@ void record_jaw_frame(int k, double t_k, const JawRig& rig, JawStats& stats, Fra
 // The skin's static equilibrium with the bodies at their t = 0 pose (the rig has
 // settled before its clock started), by rest mode's solver at its default tolerances:
 // the run then starts at rest, so its first frames carry no start-up transient.
-RelaxResult start_from_rest(SkinStepper& skin, BodyMotion& bodies, SkinState& state) {
+// The start is the lattice model's equilibrium whichever backend steps it afterwards, so
+// the Bullet skin, which can only relax in pseudo-time (not to 1e-4 N on a face within
+// its step cap), gets it from our static Newton solve on the same model.
+RelaxResult start_from_rest(const Scene& scene, SkinStepper& skin, BodyMotion& bodies,
+                            SkinState& state) {
   bodies.prepare(0.0);
   state.t_s = 0.0;
   RelaxConfig config;
   config.force_tol_N = kStartForceTolN;
-  return skin.relax(state, bodies, config);
+  if (scene.skin_backend == SkinBackend::kLattice) return skin.relax(state, bodies, config);
+  IntegratorConfig statics_config = scene.integrator;
+  statics_config.method = Method::kBackwardEuler;
+  statics_config.adaptive = false;
+  statics_config.activity.enabled = false;
+  statics_config.linear_solver = LinearSolverKind::kCholmod;
+  Integrator statics(*scene.skin, statics_config);
+  statics.reset(state);
+  return statics.relax(state, bodies, config);
 }
 
 AdvanceResult start_rest_failure(const RelaxResult& r) {
@@ -89,7 +101,7 @@ SimulationResult simulate(const Scene& scene, FrameSink* sink) {
   SimulationResult result;
   if (rig) result.jaw.emplace();
   if (integrator && scene.start_at_rest) {
-    result.start_rest = start_from_rest(*integrator, *bodies, state);
+    result.start_rest = start_from_rest(scene, *integrator, *bodies, state);
     if (result.start_rest->converged) {
       integrator->begin_at_rest(state);
     } else {
