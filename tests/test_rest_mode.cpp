@@ -1,6 +1,7 @@
 // Rest mode (the seed's "until springs come to rest") against static equilibria
 // that can be written down: a hanging chain, a node following its anchor.
 
+#include "hanging_chain.hpp"
 #include "jawsim/run/simulation.hpp"
 #include "jawsim/scene/scene.hpp"
 
@@ -12,38 +13,17 @@
 namespace jawsim {
 namespace {
 
-struct Recorder final : FrameSink {
-  std::vector<SkinState> frames;
-  std::vector<RelaxResult> rests;
-  void on_frame(int, const SkinState& s) override { frames.push_back(s); }
-  void on_rest(int, const RelaxResult& r) override { rests.push_back(r); }
-};
+using testing::Recorder;
 
-// A vertical chain of n nodes hanging from a zero-rest anchor at the origin.
+// The hanging chain (hanging_chain.hpp) in rest mode, relaxed in pseudo-time (the static
+// Newton solve has its tests in test_implicit).
 nlohmann::json hanging_chain(int n, double mass, double ks, double ka, double rest, double g) {
-  nlohmann::json nodes = nlohmann::json::array(), springs = nlohmann::json::array();
-  for (int i = 0; i < n; ++i) {
-    nodes.push_back({{"x", {0.0, -rest * i, 0.0}}, {"mass_kg", mass}});
-    if (i + 1 < n) springs.push_back({{"a", i}, {"b", i + 1}, {"ks", ks}, {"rest_m", rest}});
-  }
-  return {
-      {"duration_s", 0.1},
-      {"fps", 10},
-      {"gravity", {0.0, -g, 0.0}},
-      {"integrator", {{"method", "rk4"}, {"dt_s", 2e-3}}},
-      // Pseudo-time relaxation (the static Newton solve has its tests in test_implicit).
-      {"rest",
-       {{"solver", "relax"},
-        {"speed_tol_mps", 1e-10},
-        {"force_tol_N", 1e-10},
-        {"max_steps_per_frame", 200000}}},
-      {"skin",
-       {{"lattice",
-         {{"nodes", nodes},
-          {"springs", springs},
-          {"anchors",
-           {{{"node", 0}, {"body", "world"}, {"point", {0, 0, 0}}, {"ks", ka}, {"rest_m", 0.0}}}},
-          {"node_damping", 0.05}}}}}};
+  nlohmann::json j = testing::hanging_chain_scene(n, mass, ks, ka, rest, g);
+  j["rest"] = {{"solver", "relax"},
+               {"speed_tol_mps", 1e-10},
+               {"force_tol_N", 1e-10},
+               {"max_steps_per_frame", 200000}};
+  return j;
 }
 
 TEST(RestMode, HangingChainReachesItsStaticEquilibrium) {

@@ -3,6 +3,7 @@
 // what rest means: the analytic sag of a hanging chain, a state that then does not move,
 // a jaw that does not snap shut in its first frame, and a failure that is reported.
 
+#include "hanging_chain.hpp"
 #include "jawsim/base/errors.hpp"
 #include "jawsim/run/simulation.hpp"
 #include "jawsim/scene/scene.hpp"
@@ -19,35 +20,16 @@
 namespace jawsim {
 namespace {
 
-struct Recorder final : FrameSink {
-  std::vector<SkinState> frames;
-  std::vector<JawFrame> jaw;
-  void on_frame(int, const SkinState& s) override { frames.push_back(s); }
-  void on_jaw(int, const JawFrame& f) override { jaw.push_back(f); }
-};
+using testing::Recorder;
 
-// A vertical chain of n nodes of mass m, springs ks of rest length L, hanging from a
-// zero-rest anchor ka at the origin, laid out at its rest lengths (not sagged), and
-// integrated with RK4 (no rest mode): only start_at_rest can make it start sagged.
+// The hanging chain laid out at its rest lengths (hanging_chain.hpp), 0.2 s on RK4 at
+// 1 ms, no rest mode: only start_at_rest can make it start sagged.
 nlohmann::json hanging_chain(int n, double m, double ks, double ka, double L, double g) {
-  nlohmann::json nodes = nlohmann::json::array(), springs = nlohmann::json::array();
-  for (int i = 0; i < n; ++i) {
-    nodes.push_back({{"x", {0.0, -L * i, 0.0}}, {"mass_kg", m}});
-    if (i + 1 < n) springs.push_back({{"a", i}, {"b", i + 1}, {"ks", ks}, {"rest_m", L}});
-  }
-  return {
-      {"duration_s", 0.2},
-      {"fps", 10},
-      {"gravity", {0.0, -g, 0.0}},
-      {"start_at_rest", true},
-      {"integrator", {{"method", "rk4"}, {"dt_s", 1e-3}}},
-      {"skin",
-       {{"lattice",
-         {{"nodes", nodes},
-          {"springs", springs},
-          {"anchors",
-           {{{"node", 0}, {"body", "world"}, {"point", {0, 0, 0}}, {"ks", ka}, {"rest_m", 0.0}}}},
-          {"node_damping", 0.05}}}}}};
+  nlohmann::json j = testing::hanging_chain_scene(n, m, ks, ka, L, g);
+  j["duration_s"] = 0.2;
+  j["integrator"]["dt_s"] = 1e-3;
+  j["start_at_rest"] = true;
+  return j;
 }
 
 constexpr int kN = 6;

@@ -75,6 +75,15 @@ void for_each_contact(const BoneContact& contact, const AllBodyKinematics& bodie
   }
 }
 
+// Calls f(delta) for every (node, piece) contact of the contact's nodes.
+template <class F>
+void for_each_node_contact(const BoneContact& contact, const AllBodyKinematics& bodies,
+                           const double* x, F&& f) {
+  for (int i : contact.nodes) {
+    for_each_contact(contact, bodies, i, x, [&](double delta, const Vec3&) { f(delta); });
+  }
+}
+
 }  // namespace
 
 BoneContact make_bone_contact(std::vector<ConvexPiece> pieces, const Eigen::VectorXd& x0,
@@ -133,20 +142,15 @@ bool bone_contact_stiffness(const BoneContact& contact, const AllBodyKinematics&
 double bone_contact_energy(const BoneContact& contact, const AllBodyKinematics& bodies,
                            const double* x) {
   double e = 0.0;
-  for (int i : contact.nodes) {
-    for_each_contact(contact, bodies, i, x,
-                     [&](double delta, const Vec3&) { e += contact.energy(delta); });
-  }
+  for_each_node_contact(contact, bodies, x, [&](double delta) { e += contact.energy(delta); });
   return e;
 }
 
 double bone_contact_max_depth(const BoneContact& contact, const AllBodyKinematics& bodies,
                               const double* x) {
   double deepest = 0.0;
-  for (int i : contact.nodes) {
-    for_each_contact(contact, bodies, i, x,
-                     [&](double delta, const Vec3&) { deepest = std::max(deepest, delta); });
-  }
+  for_each_node_contact(contact, bodies, x,
+                        [&](double delta) { deepest = std::max(deepest, delta); });
   return deepest;
 }
 
