@@ -334,8 +334,6 @@ double modiolus_scale(double d, const FaceSkinParams& p) {
   return 1.0 + (p.modiolus_edge_scale - 1.0) * (1.0 - d / p.modiolus_radius_m);
 }
 
-// The anchor stiffness factor of a node of mass m (FaceSkinParams::anchor_area_m2):
-// max(1, A / A_ref) with its lumped area A = m / (rho t).
 // The share tau of each inner point's anchors on the translating frames
 // (FaceSkinParams::submental_frames): a smoothstep in the rest height, 0 above
 // translate_top_m, 1 below translate_bottom_m. Empty when the frames all turn.
@@ -350,6 +348,8 @@ std::vector<double> translate_shares(const SurfaceMesh& mesh, const FaceSkinPara
   return tau;
 }
 
+// The anchor stiffness factor of a node of mass m (FaceSkinParams::anchor_area_m2):
+// max(1, A / A_ref) with its lumped area A = m / (rho t).
 double anchor_area_scale(double mass_kg, const FaceSkinParams& p) {
   if (!(p.anchor_area_m2 > 0.0)) return 1.0;
   const double area_m2 = mass_kg / (p.density_kg_m3 * p.thickness_m);

@@ -212,9 +212,10 @@ bool Integrator::implicit_attempt_once(const SkinState& state, const BodyMotion&
   // guessed, and from positions alone: the polynomial predictor's h v_n term carries each
   // step's Newton error on into the next guess (v = (x - x_hat) / gamma), which at a
   // tolerance of 6e-5 m made chew.json take 92 factorizations instead of 5. On chew.json
-  // (BDF2 at 1/30 s): 151 Newton iterations instead of 179. The adaptive steps keep the
+  // (BDF2 at 1/30 s): 152 Newton iterations instead of 179. The adaptive steps keep the
   // polynomial predictor, whose difference from the step is their error estimate.
-  bodies.kinematics(state.t_s + h, ws_.bodies);
+  const double t1 = state.t_s + h;
+  bodies.kinematics(t1, ws_.bodies);
   if (!config_.adaptive && w.has_previous) {
     const double omega = h / (state.t_s - w.t_prev);
     bodies.kinematics(state.t_s, w.bodies_n);
@@ -232,7 +233,6 @@ bool Integrator::implicit_attempt_once(const SkinState& state, const BodyMotion&
   // Initial guess: the predictor.
   w.v_new = (w.x_pred - w.x_hat) / gamma;
   w.x_new = w.x_pred;
-  const double t1 = state.t_s + h;
 
   auto tolerance = [&](Eigen::Index d) {
     double tol = config_.newton_tol_m;
@@ -544,17 +544,6 @@ AdvanceResult Integrator::step_implicit_adaptive(SkinState& state, const BodyMot
   }
 }
 
-// Static equilibrium: Newton on f(x) = 0 (the gradient of the potential energy is -f).
-//
-// Factorization reuse (modified Newton), the same idea as the dynamic steps': a frame's
-// pose moves the skin little from the last frame's equilibrium, so the last K (made at a
-// nearby point, kept across iterations and frames) usually still gives a good step for
-// one solve instead of a factorization (about 14 solves on the default face). An old
-// factorization's full step is taken when it lowers the largest net force; when its rate
-// f1 / f0 predicts more than kMaxPredictedIterations further iterations to the force
-// tolerance, the next iteration refactors. When it does not lower the force, the step is
-// dropped and K is made at the current point, with the line search. Each frame starts
-// from the last frame's equilibrium carried with the anchor bodies (AnchorTransport).
 void Integrator::begin_at_rest(const SkinState& state) {
   if (!method_is_implicit(config_.method)) return;
   ImplicitWorkspace& w = implicit();
@@ -567,6 +556,17 @@ void Integrator::begin_at_rest(const SkinState& state) {
   w.history_at_rest = true;
 }
 
+// Static equilibrium: Newton on f(x) = 0 (the gradient of the potential energy is -f).
+//
+// Factorization reuse (modified Newton), the same idea as the dynamic steps': a frame's
+// pose moves the skin little from the last frame's equilibrium, so the last K (made at a
+// nearby point, kept across iterations and frames) usually still gives a good step for
+// one solve instead of a factorization (about 14 solves on the default face). An old
+// factorization's full step is taken when it lowers the largest net force; when its rate
+// f1 / f0 predicts more than kMaxPredictedIterations further iterations to the force
+// tolerance, the next iteration refactors. When it does not lower the force, the step is
+// dropped and K is made at the current point, with the line search. Each frame starts
+// from the last frame's equilibrium carried with the anchor bodies (AnchorTransport).
 RelaxResult Integrator::solve_static(SkinState& state, const BodyMotion& bodies,
                                      const RelaxConfig& config) {
   ImplicitWorkspace& w = implicit();

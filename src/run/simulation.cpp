@@ -48,11 +48,11 @@ void record_jaw_frame(int k, double t_k, const JawRig& rig, JawStats& stats, Fra
 }
 
 // The skin's static equilibrium with the bodies at their t = 0 pose (the rig has
-// settled before its clock started), by rest mode's solver at its default tolerances:
-// the run then starts at rest, so its first frames carry no start-up transient.
-// The start is the lattice model's equilibrium whichever backend steps it afterwards, so
-// the Bullet skin, which can only relax in pseudo-time (not to 1e-4 N on a face within
-// its step cap), gets it from our static Newton solve on the same model.
+// settled before its clock started), by rest mode's static Newton solve to
+// kStartForceTolN: the run then starts at rest, so its first frames carry no start-up
+// transient. It is the lattice model's equilibrium whichever backend steps it
+// afterwards, so the Bullet skin, which can only relax in pseudo-time (not to 1e-4 N on
+// a face within its step cap), gets it from our solve on the same model.
 RelaxResult start_from_rest(const Scene& scene, SkinStepper& skin, BodyMotion& bodies,
                             SkinState& state) {
   bodies.prepare(0.0);
