@@ -59,25 +59,84 @@ NewtonMatrix::NewtonMatrix(const SkinModel& model, LinearSolverKind kind)
 
 NewtonMatrix::~NewtonMatrix() = default;
 
+namespace {
+
+// Each node's neighbours over the springs, itself included, sorted and without repeats
+// (two springs may join the same pair), as CSR: node i's are adj[start[i] .. start[i+1]).
+struct NodeGraph {
+  std::vector<int> start, adj;
+};
+
+NodeGraph node_graph(const SkinModel& model) {
+  const int n = model.node_count();
+  NodeGraph g;
+  g.start.assign(n + 1, 0);
+  for (int i = 0; i < n; ++i) ++g.start[i + 1];  // the node itself
+  for (const Spring& s : model.springs) {
+    ++g.start[s.a + 1];
+    ++g.start[s.b + 1];
+  }
+  for (int i = 0; i < n; ++i) g.start[i + 1] += g.start[i];
+  g.adj.resize(g.start[n]);
+  std::vector<int> fill(g.start.begin(), g.start.end() - 1);
+  for (int i = 0; i < n; ++i) g.adj[fill[i]++] = i;
+  for (const Spring& s : model.springs) {
+    g.adj[fill[s.a]++] = s.b;
+    g.adj[fill[s.b]++] = s.a;
+  }
+  // Sort each list and squeeze out repeats, compacting in place.
+  int out = 0;
+  for (int i = 0; i < n; ++i) {
+    const auto first = g.adj.begin() + g.start[i], last = g.adj.begin() + g.start[i + 1];
+    std::sort(first, last);
+    const auto unique_end = std::unique(first, last);
+    g.start[i] = out;
+    out = static_cast<int>(std::copy(first, unique_end, g.adj.begin() + out) - g.adj.begin());
+  }
+  g.start[n] = out;
+  g.adj.resize(out);
+  return g;
+}
+
+// A pattern matrix (values 1) from its columns' sorted row lists, built in place: no
+// triplets, whose list, sort and copy cost the default face's set-up about 30 ms.
+template <typename RowsOfColumn>
+NewtonMatrix::SparseMatrix pattern_from_columns(int size, std::size_t nonzeros, RowsOfColumn rows) {
+  NewtonMatrix::SparseMatrix m(size, size);
+  m.resizeNonZeros(static_cast<Eigen::Index>(nonzeros));
+  int* outer = m.outerIndexPtr();
+  int* inner = m.innerIndexPtr();
+  int k = 0;
+  for (int c = 0; c < size; ++c) {
+    outer[c] = k;
+    rows(c, [&](int r) { inner[k++] = r; });
+  }
+  outer[size] = k;
+  std::fill(m.valuePtr(), m.valuePtr() + k, 1.0);
+  return m;
+}
+
+}  // namespace
+
 // Node order on the node graph (one entry per spring), so that the permutation moves
 // whole 3x3 blocks: CHOLMOD's nested dissection for CHOLMOD, which then keeps it
 // (ordering the 3n unknowns itself took 19 of the default face's 53 ms of set-up, for
-// the same separators), AMD for the others.
+// the same separators), AMD for the others. A's pattern, the upper triangle in the
+// permuted order, is written column by column from the node graph: node column j of
+// the permuted order holds the 3x3 blocks of j's neighbours that come before it.
 void NewtonMatrix::build_pattern() {
   const int n = model_.node_count();
-  std::vector<Eigen::Triplet<double, int>> t;
-  t.reserve(n + 2 * model_.springs.size());
-  for (int i = 0; i < n; ++i) t.emplace_back(i, i, 1.0);
-  for (const Spring& s : model_.springs) {
-    t.emplace_back(s.a, s.b, 1.0);
-    t.emplace_back(s.b, s.a, 1.0);
-  }
-  SparseMatrix graph(n, n);
-  graph.setFromTriplets(t.begin(), t.end());
+  const NodeGraph g = node_graph(model_);
   std::vector<int> order(n);  // order[new] = old
   if (kind_ == LinearSolverKind::kCholmod) {
-    order = CholmodFactor::nested_dissection_order(graph.triangularView<Eigen::Upper>());
+    const SparseMatrix upper = pattern_from_columns(n, g.adj.size(), [&](int j, auto emit) {
+      for (int k = g.start[j]; k < g.start[j + 1] && g.adj[k] <= j; ++k) emit(g.adj[k]);
+    });
+    order = CholmodFactor::nested_dissection_order(upper);
   } else {
+    const SparseMatrix graph = pattern_from_columns(n, g.adj.size(), [&](int j, auto emit) {
+      for (int k = g.start[j]; k < g.start[j + 1]; ++k) emit(g.adj[k]);
+    });
     Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> p_inv;
     Eigen::AMDOrdering<int> amd;
     amd(graph, p_inv);  // p_inv(new) = old, as SimplicialCholesky uses it
@@ -86,23 +145,30 @@ void NewtonMatrix::build_pattern() {
   perm_.assign(n, 0);
   for (int k = 0; k < n; ++k) perm_[order[k]] = k;
 
-  t.clear();
-  t.reserve(6 * n + 9 * model_.springs.size());
-  for (int i = 0; i < n; ++i) {
-    for (int r = 0; r < 3; ++r)
-      for (int c = r; c < 3; ++c) t.emplace_back(3 * perm_[i] + r, 3 * perm_[i] + c, 0.0);
+  // Per permuted node column: its neighbours' positions before or at it, sorted.
+  std::vector<int> start(n + 1, 0), before;
+  before.reserve(g.adj.size());
+  for (int pj = 0; pj < n; ++pj) {
+    const int j = order[pj];
+    start[pj] = static_cast<int>(before.size());
+    for (int k = g.start[j]; k < g.start[j + 1]; ++k) {
+      const int pk = perm_[g.adj[k]];
+      if (pk <= pj) before.push_back(pk);
+    }
+    std::sort(before.begin() + start[pj], before.end());
   }
-  for (const Spring& s : model_.springs) {
-    const int pa = perm_[s.a], pb = perm_[s.b];
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) {
-        const int row = 3 * pa + r, col = 3 * pb + c;
-        t.emplace_back(std::min(row, col), std::max(row, col), 0.0);
-      }
-  }
-  A_.resize(3 * n, 3 * n);
-  A_.setFromTriplets(t.begin(), t.end());
-  A_.makeCompressed();
+  start[n] = static_cast<int>(before.size());
+  // Column 3 pj + c: 3 rows per earlier neighbour block, rows 3 pj .. 3 pj + c of its own.
+  const std::size_t entries = 9 * (before.size() - n) + 6 * n;
+  A_ = pattern_from_columns(3 * n, entries, [&](int col, auto emit) {
+    const int pj = col / 3, c = col % 3;
+    for (int k = start[pj]; k < start[pj + 1]; ++k) {
+      const int pk = before[k];
+      const int rows = pk < pj ? 3 : c + 1;
+      for (int r = 0; r < rows; ++r) emit(3 * pk + r);
+    }
+  });
+  std::fill(A_.valuePtr(), A_.valuePtr() + A_.nonZeros(), 0.0);
 
   diag_slot_.assign(9 * n, -1);
   for (int i = 0; i < n; ++i) {
