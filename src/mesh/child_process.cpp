@@ -1,10 +1,10 @@
 #include "child_process.hpp"
 
+#include "jawsim/base/huge_page_heap.hpp"
+
 #include <fcntl.h>
-#include <malloc.h>
 #include <poll.h>
 #include <signal.h>
-#include <sys/mman.h>
 #include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
@@ -108,32 +108,6 @@ void silence_output() {
   ::close(null);
 }
 
-// Puts the child's heap on transparent huge pages, where the kernel allows them
-// (THP "madvise" or "always"): a fresh process faults in every 4 KB page it touches, and
-// an assimp read touches tens of megabytes (the OBJ reader alone clears a 16 MB buffer):
-// about 9000 faults, most of the child's CPU time on a virtual machine. With 2 MB pages
-// the same memory takes a few dozen. glibc grows its heap with brk and does not advise
-// it; so large blocks are kept in the heap (M_MMAP_THRESHOLD at its 32 MB maximum), the
-// heap is grown once by 64 MB (M_TOP_PAD, forced by one allocation larger than the free
-// top), the whole [heap] mapping is advised, and nothing is trimmed off it again.
-void heap_on_huge_pages() {
-  ::mallopt(M_MMAP_THRESHOLD, 32 << 20);
-  ::mallopt(M_TRIM_THRESHOLD, 1 << 30);
-  ::mallopt(M_TOP_PAD, 64 << 20);
-  void* volatile grow = std::malloc(::mallinfo2().keepcost + (1 << 20));
-  std::FILE* maps = std::fopen("/proc/self/maps", "r");
-  if (maps != nullptr) {
-    char line[512];
-    while (std::fgets(line, sizeof line, maps) != nullptr) {
-      unsigned long begin = 0, end = 0;
-      if (std::strstr(line, "[heap]") != nullptr && std::sscanf(line, "%lx-%lx", &begin, &end) == 2)
-        ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
-    }
-    std::fclose(maps);
-  }
-  std::free(grow);
-}
-
 // Reads exactly `size` bytes (blocking); false at end of file or on an error.
 bool read_all(int fd, char* data, std::size_t size) {
   std::size_t done = 0;
@@ -155,7 +129,9 @@ bool read_all(int fd, char* data, std::size_t size) {
     ::setrlimit(RLIMIT_CORE, &no_core);  // a crash of the importer writes no core file
   }
   std::set_new_handler(out_of_memory);
-  heap_on_huge_pages();
+  // A read touches tens of megabytes (assimp's OBJ reader alone clears a 16 MB buffer):
+  // about 9000 faults of 4 KB, most of the child's CPU time, without huge pages.
+  put_heap_on_huge_pages();
   std::string request, reply;
   for (;;) {
     RequestHeader header{};
