@@ -101,7 +101,13 @@ constexpr double kNodeGuard = 3.0;               // no node's remaining error ab
 constexpr double kMaxPredictedIterations = 4.0;  // beyond: refactor (the reuse rule)
 constexpr int kSecantPairs = 5;                  // L-BFGS pairs on a factorization
 constexpr double kSlowStaticRate = 0.5;          // static: slower fresh clamped steps try exact K
-constexpr int kExactShifts = 4;                  // static: exact K, then 3 shifts, then clamped
+// Static solves keep an old K while it predicts at most this many more iterations. A
+// static iteration costs a solve, a force and an energy evaluation (about 1.5 ms on the
+// default face) and a factorization about 22 ms, so a chord iteration that still
+// contracts is worth keeping for longer than a dynamic step's: the start at rest of
+// chew.json then takes 2 factorizations and 8 iterations instead of 3 and 4.
+constexpr double kMaxPredictedStaticIterations = 8.0;
+constexpr int kExactShifts = 4;  // static: exact K, then 3 shifts, then clamped
 
 // Iterations of a geometric decrease at the rate theta that take a quantity from
 // `excess` times its tolerance down to it: log(excess) / log(1 / theta).
@@ -664,10 +670,10 @@ RelaxResult Integrator::solve_static(SkinState& state, const BodyMotion& bodies,
       ++stats_.force_evals;
       const double f1 = max_force(w.rhs);
       // Keep it while its rate theta = f1 / f0 reaches the tolerance within
-      // kMaxPredictedIterations more solves (the dynamic steps' rule); else refactor next.
+      // kMaxPredictedStaticIterations more solves; else refactor next.
       w.factor_valid =
-          std::isfinite(f1) &&
-          iterations_to_tolerance(f1 / config.force_tol_N, f1 / f0) <= kMaxPredictedIterations;
+          std::isfinite(f1) && iterations_to_tolerance(f1 / config.force_tol_N, f1 / f0) <=
+                                   kMaxPredictedStaticIterations;
       if (std::isfinite(f1) && f1 < f0) {
         const double e1 = potential_energy(model_, ws_.bodies, w.x_new.data());
         if (e1 <= e0 + e_roundoff) {
