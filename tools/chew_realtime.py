@@ -13,7 +13,9 @@ VM's cores are shared and wall time moves with the load), the real-time factor, 
 the skin alone's factor (run CPU minus the rig-only run of the same scene, which is the
 scene with its skin removed, as jaw_chew.json is). The Bullet skin runs at the same
 steps as the explicit methods. The machine and load are printed first: wall times on
-this shared VM move with it.
+this shared VM move with it. Each timed run is repeated (--repeat, default 5) and its
+least CPU kept: on a shared VM the load only ever adds time, so the minimum is the
+estimate least disturbed by it (the rig-only run likewise).
 """
 
 import argparse
@@ -35,6 +37,16 @@ CANDIDATES = {
     "euler": [8e-5, 4e-5, 2e-5],
     "bullet": [2e-3, 1e-3, 5e-4, 2.5e-4, 1.25e-4, 6.25e-5],
 }
+
+
+def timed(jawsim, scene, out, args, repeat):
+    """run() without the trace, `repeat` times; the summary of the run with least CPU."""
+    best = None
+    for k in range(repeat):
+        _, s = run(jawsim, scene, f"{out}_{k}", args, trace=False)
+        if best is None or s["cpu_s"] < best["cpu_s"]:
+            best = s
+    return best
 
 
 def run(jawsim, scene, out, args, trace=True):
@@ -76,6 +88,7 @@ def main():
     ap.add_argument("--scene", default=os.path.join(ROOT, "assets", "scenes", "chew.json"))
     ap.add_argument("--methods", default="bdf2,backward_euler,rk4,midpoint,euler,bullet")
     ap.add_argument("--tolerance-mm", type=float, default=0.1)
+    ap.add_argument("--repeat", type=int, default=5, help="timed runs per setting (least CPU kept)")
     args = ap.parse_args()
     model = ""
     for line in open("/proc/cpuinfo"):
@@ -95,11 +108,12 @@ def main():
     rig_scene = os.path.join(os.path.dirname(os.path.abspath(args.scene)), ".rig_only_tmp.json")
     json.dump(scene, open(rig_scene, "w"))
     try:
-        _, rig = run(args.jawsim, rig_scene, os.path.join(tmp, "rig"), [], trace=False)
+        rig = timed(args.jawsim, rig_scene, os.path.join(tmp, "rig"), [], args.repeat)
     finally:
         os.remove(rig_scene)
     rig_cpu = rig["cpu_s"]
     sim = rig["sim_time_s"]
+    print(f"CPU: least of {args.repeat} runs each (the Bullet skin: one)")
     print(f"rig alone: {rig_cpu:.3f} s CPU for {sim:.2f} s simulated ({sim / rig_cpu:.2f}x real time)")
     print("| method | dt | skin error (mm RMS, worst frame) | CPU (s) | real-time factor | skin alone |")
     print("| --- | --- | --- | --- | --- | --- |")
@@ -114,7 +128,8 @@ def main():
             err = worst_rms_mm(read_trace(os.path.join(out, "trace.csv")), ref)
             if err <= args.tolerance_mm:
                 # Timed again without the trace (its writing is not the solver's cost).
-                _, s = run(args.jawsim, args.scene, out + "_t", extra + ["--fixed", "--dt", repr(dt)], trace=False)
+                s = timed(args.jawsim, args.scene, out + "_t", extra + ["--fixed", "--dt", repr(dt)],
+                          1 if method == "bullet" else args.repeat)
                 chosen = (dt, err, s)
                 break
         if chosen is None:

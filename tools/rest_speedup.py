@@ -11,6 +11,12 @@ cores are shared, and wall time moves with the load), the time spent on frames (
 minus loading; it includes the jaw rig, the same in both), their ratio, the solvers'
 counters, and how far apart the two equilibria are (RMS over nodes, worst frame; both
 stop at the same force tolerance, so they should agree to well under 0.1 mm).
+
+The timed runs write no trace: trace.csv (every node at every frame, about 1 s of
+formatting on eat.json) is the same cost for both solvers and no part of either; the
+equilibria are compared on separate runs with --trace. Newton's timed run, the short
+one and so the one the load disturbs most, is repeated (--repeat, least CPU kept), as
+is loading.
 """
 
 import argparse
@@ -49,6 +55,7 @@ def main():
     ap.add_argument("--scene", default=os.path.join(ROOT, "assets", "scenes", "eat.json"))
     ap.add_argument("--duration", type=float, default=1.5)
     ap.add_argument("--force-tol", type=float, default=1e-4)
+    ap.add_argument("--repeat", type=int, default=3, help="timed runs of loading and newton")
     ap.add_argument("--relax-rk4", action="store_true",
                     help="also relax on RK4 at 0.5 ms (the scenes' integrator before bdf2)")
     args = ap.parse_args()
@@ -63,6 +70,7 @@ def main():
     runs = [("load", 1e-4), ("newton", args.duration), ("relax", args.duration)]
     if args.relax_rk4:
         runs.append(("relax_rk4", args.duration))
+
     for name, duration in runs:
         scene = dict(base)
         scene["duration_s"] = duration
@@ -74,7 +82,13 @@ def main():
         path = os.path.join(scene_dir, f".rest_speedup_{name}_tmp.json")
         json.dump(scene, open(path, "w"))
         try:
-            results[name] = run(args.jawsim, path, os.path.join(tmp, name), name != "load")
+            repeat = args.repeat if name in ("load", "newton") else 1
+            for k in range(repeat):
+                timed = run(args.jawsim, path, os.path.join(tmp, f"{name}_{k}"), False)
+                if name not in results or timed[0] < results[name][0]:
+                    results[name] = timed
+            if name in ("newton", "relax"):
+                run(args.jawsim, path, os.path.join(tmp, name), True)  # the trace, compared below
         finally:
             os.remove(path)
     load = results["load"][0]
