@@ -162,10 +162,22 @@ inline void add_anchor_pair(const Anchor& a0, const Anchor& a1, const AllBodyKin
   const BodyKinematics& body0 = bodies[static_cast<int>(a0.body)];
   const BodyKinematics& body1 = bodies[static_cast<int>(a1.body)];
   Vec3 p_WQ0, v_WQ0, p_WQ1, v_WQ1;
-  body0.point_motion(a0.p_BQ, p_WQ0, v_WQ0);
-  body1.point_motion(a1.p_BQ, p_WQ1, v_WQ1);
-  const PairDiff l = pair_difference(x + 3 * a0.node, p_WQ0.data(), x + 3 * a1.node, p_WQ1.data());
-  const PairDiff w = pair_difference(v + 3 * a0.node, v_WQ0.data(), v + 3 * a1.node, v_WQ1.data());
+  PairDiff l, w;
+  if (a0.kd == 0.0 && a1.kd == 0.0) {
+    // Undamped anchors (the faces' default, anchor_kd 0): the force needs no velocity,
+    // and w = 0 gives pair_coefficient exactly the terms kd = 0 leaves (0 * (w . u)).
+    const Vec3 r_WQ0 = body0.X_WB.linear() * a0.p_BQ;  // as point_motion forms them
+    const Vec3 r_WQ1 = body1.X_WB.linear() * a1.p_BQ;
+    p_WQ0 = r_WQ0 + body0.X_WB.translation();
+    p_WQ1 = r_WQ1 + body1.X_WB.translation();
+    l = pair_difference(x + 3 * a0.node, p_WQ0.data(), x + 3 * a1.node, p_WQ1.data());
+    w = PairDiff{_mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd()};
+  } else {
+    body0.point_motion(a0.p_BQ, p_WQ0, v_WQ0);
+    body1.point_motion(a1.p_BQ, p_WQ1, v_WQ1);
+    l = pair_difference(x + 3 * a0.node, p_WQ0.data(), x + 3 * a1.node, p_WQ1.data());
+    w = pair_difference(v + 3 * a0.node, v_WQ0.data(), v + 3 * a1.node, v_WQ1.data());
+  }
   const __m128d c = pair_coefficient(l, w, _mm_set_pd(a1.rest_m, a0.rest_m),
                                      _mm_set_pd(a1.ks, a0.ks), _mm_set_pd(a1.kd, a0.kd));
   const PairForce fa = pair_force(l, c);

@@ -2,9 +2,11 @@
 // the closed head, range 0 = 3) as chew.json builds them: assembling A = M + gamma D + gamma^2 K at
 // gamma = BDF2's for one frame step (2/3 of 1/30 s), factorizing it and one solve, for each linear
 // solver (range 1: 0 ldlt, 1 cholmod, 2 cg). Counters: nodes, unknowns, entries of L. Run:
-// build/bin/bench_face_solver --benchmark_counters_tabular=true
+// build/bin/bench_face_solver --benchmark_counters_tabular=true. BM_FaceForces: one net-force
+// evaluation of the same faces.
 
 #include "jawsim/base/install_paths.hpp"
+#include "jawsim/lattice/forces.hpp"
 #include "jawsim/lattice/newton_matrix.hpp"
 #include "jawsim/scene/scene.hpp"
 
@@ -87,7 +89,22 @@ void BM_FaceAssemble(benchmark::State& st) {
   f.label(st);
 }
 
+// One net-force evaluation (springs, anchors, node damping, gravity): what each Newton
+// iteration adds to its solve. The bodies at rest, with chew.json's velocities (zero).
+void BM_FaceForces(benchmark::State& st) {
+  Fixture f(static_cast<int>(st.range(0)), LinearSolverKind::kCg);
+  Eigen::VectorXd force(f.A.unknowns());
+  for (auto _ : st) {
+    compute_net_forces(*f.scene.skin, f.bodies, f.scene.initial.x_W.data(),
+                       f.scene.initial.v_W.data(), force.data());
+    benchmark::DoNotOptimize(force.data());
+  }
+  f.label(st);
+  st.counters["anchors"] = static_cast<double>(f.scene.skin->anchors.size());
+}
+
 BENCHMARK(BM_FaceAssemble)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FaceForces)->DenseRange(0, 3)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FaceFactorize)->ArgsProduct({{0, 1, 2, 3}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FaceSolve)->ArgsProduct({{0, 1, 2, 3}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
 
