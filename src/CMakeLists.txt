@@ -76,7 +76,13 @@ set_target_properties(jawsim_all PROPERTIES EXPORT_NAME all)
 target_link_libraries(jawsim_all INTERFACE jawsim_study)
 set_property(GLOBAL APPEND PROPERTY JAWSIM_STAGE_TARGETS jawsim_all)
 
+# CHOLMOD's OpenMP regions on the calling thread without libgomp's per-region team
+# (app/one_thread_openmp.cpp): for this project's programs (jawsim, tests, benchmarks),
+# not part of the installed libraries.
+add_library(jawsim_one_thread_openmp OBJECT app/one_thread_openmp.cpp)
+jawsim_target_defaults(jawsim_one_thread_openmp)
+
 add_executable(jawsim app/main.cpp)
-target_link_libraries(jawsim PRIVATE jawsim_study CLI11::CLI11)
+target_link_libraries(jawsim PRIVATE jawsim_study CLI11::CLI11 jawsim_one_thread_openmp)
 jawsim_target_defaults(jawsim)
 add_dependencies(jawsim jawsim_layering)

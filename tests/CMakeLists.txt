@@ -3,7 +3,7 @@ include(GoogleTest)
 # jawsim_add_test(<name> <sources...>): one gtest binary, its cases discovered by ctest.
 function(jawsim_add_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE jawsim_all GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE jawsim_all jawsim_one_thread_openmp GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     JAWSIM_BINARY="$<TARGET_FILE:jawsim>"

@@ -61,7 +61,8 @@ void install_counting_allocator() {
 // wake-ups cost 1.4 s of system time in a 5.5 s run and saved nothing. Setting the OpenMP
 // max-active-levels ICV to 0 makes every parallel region run on the calling thread, which is
 // the one-thread contract of a jawsim run. The symbol is looked up rather than linked, so a
-// CHOLMOD built without OpenMP (no libgomp in the process) needs nothing.
+// CHOLMOD built without OpenMP (no libgomp in the process) needs nothing. The project's
+// programs go further and skip libgomp's per-region cost (src/app/one_thread_openmp.cpp).
 void keep_cholmod_on_the_calling_thread() {
   using SetLevels = void (*)(int);
   if (void* symbol = dlsym(RTLD_DEFAULT, "omp_set_max_active_levels")) {
