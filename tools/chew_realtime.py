@@ -27,6 +27,8 @@ import subprocess
 import sys
 import tempfile
 
+from speed_common import machine_line
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 CANDIDATES = {
@@ -90,13 +92,7 @@ def main():
     ap.add_argument("--tolerance-mm", type=float, default=0.1)
     ap.add_argument("--repeat", type=int, default=5, help="timed runs per setting (least CPU kept)")
     args = ap.parse_args()
-    model = ""
-    for line in open("/proc/cpuinfo"):
-        if line.startswith("model name"):
-            model = line.split(":", 1)[1].strip()
-            break
-    print(f"Machine: {model}, {os.cpu_count()} cores, load average "
-          f"{open('/proc/loadavg').read().split()[:3]}")
+    print(machine_line())
     tmp = tempfile.mkdtemp(prefix="chew_rt_")
     ref_dir = os.path.join(tmp, "ref")
     run(args.jawsim, args.scene, ref_dir, ["--method", "rk4", "--fixed", "--dt", "1.25e-4", "--no-sleep"])

@@ -19,6 +19,8 @@ import os
 import subprocess
 import tempfile
 
+from speed_common import machine_line
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 FACES = ["face_coarse.glb", "face.glb", "face_fine.glb"]
 
@@ -32,8 +34,10 @@ def run(jawsim, scene_path, out):
     return usage.ru_utime + usage.ru_stime, json.load(open(os.path.join(out, "summary.json")))
 
 
-def least(jawsim, scene, name, repeat, tmp):
-    path = os.path.join(os.path.dirname(os.path.abspath(SCENE[0])), f".scaling_{name}_tmp.json")
+def least(jawsim, scene, scene_dir, name, repeat, tmp):
+    """Runs `scene` (written beside the original, so its relative paths hold) `repeat`
+    times; the (CPU, summary) of the run with least CPU."""
+    path = os.path.join(scene_dir, f".scaling_{name}_tmp.json")
     json.dump(scene, open(path, "w"))
     try:
         runs = [run(jawsim, path, os.path.join(tmp, f"{name}_{k}")) for k in range(repeat)]
@@ -42,24 +46,18 @@ def least(jawsim, scene, name, repeat, tmp):
     return min(runs, key=lambda r: r[0])
 
 
-SCENE = [None]
-
-
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--jawsim", default=os.path.join(ROOT, "build", "bin", "jawsim"))
     ap.add_argument("--scene", default=os.path.join(ROOT, "assets", "scenes", "chew.json"))
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
-    SCENE[0] = args.scene
-    model = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo")
-                  if l.startswith("model name")), "")
-    print(f"Machine: {model}, {os.cpu_count()} cores, load average "
-          f"{open('/proc/loadavg').read().split()[:3]}")
+    scene_dir = os.path.dirname(os.path.abspath(args.scene))
+    print(machine_line())
     tmp = tempfile.mkdtemp(prefix="chew_scaling_")
     base = json.load(open(args.scene))
     rig_scene = {k: v for k, v in base.items() if k not in ("skin", "rest")}
-    rig_cpu, _ = least(args.jawsim, rig_scene, "rig", args.repeat, tmp)
+    rig_cpu, _ = least(args.jawsim, rig_scene, scene_dir, "rig", args.repeat, tmp)
     it = base["integrator"]
     print(f"{args.scene}: {it['method']} at dt {it['dt_s']:.4g} s; rig alone {rig_cpu:.3f} s CPU "
           f"(least of {args.repeat})")
@@ -69,8 +67,8 @@ def main():
     for face in FACES:
         scene = json.loads(json.dumps(base))
         scene["skin"]["face"]["mesh"] = "../meshes/" + face
-        cpu, s = least(args.jawsim, scene, face.split(".")[0], 1 if "fine" in face else args.repeat,
-                       tmp)
+        cpu, s = least(args.jawsim, scene, scene_dir, face.split(".")[0],
+                       1 if "fine" in face else args.repeat, tmp)
         skin = max(cpu - rig_cpu, 1e-9)
         rows.append((face, s["nodes"], skin))
         print(f"| {face} | {s['nodes']} | {skin:.3f} | {s.get('newton_iterations')} "

@@ -27,6 +27,8 @@ import os
 import subprocess
 import tempfile
 
+from speed_common import machine_line
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
@@ -59,10 +61,7 @@ def main():
     ap.add_argument("--relax-rk4", action="store_true",
                     help="also relax on RK4 at 0.5 ms (the scenes' integrator before bdf2)")
     args = ap.parse_args()
-    model = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo")
-                  if l.startswith("model name")), "")
-    print(f"Machine: {model}, {os.cpu_count()} cores, load average "
-          f"{open('/proc/loadavg').read().split()[:3]}")
+    print(machine_line())
     tmp = tempfile.mkdtemp(prefix="rest_speedup_")
     base = json.load(open(args.scene))
     scene_dir = os.path.dirname(os.path.abspath(args.scene))
