@@ -124,6 +124,46 @@ TEST(BlendFrames, TranslatingFramesTakeTheFractionOfTheChinsDisplacement) {
   EXPECT_EQ(translate_level(blend_body(3)), -1);
 }
 
+// The neck frames (neck_scale): the same fraction k / 8 of the chin's displacement with
+// each skull-frame component scaled, here (1, 3, 0): three times its descent and none
+// of its backward travel; with the default scale they coincide with the translating
+// frames.
+TEST(BlendFrames, NeckFramesTakeTheScaledFractionOfTheChinsDisplacement) {
+  const Vec3 chin(0.0, -0.08, 0.076), s(1.0, 3.0, 0.0);
+  SinusoidalMotion motion(opening(Vec3::Zero(), Vec3(0.001, -0.004, 0.006)));
+  motion.set_translate_point_S(chin);
+  AllBodyKinematics same;
+  motion.kinematics(0.4, same);
+  motion.set_neck_scale_S(s);
+  AllBodyKinematics b;
+  motion.kinematics(0.4, b);
+  const Iso3& X_WM = b[static_cast<int>(BodyId::kMandible)].X_WB;
+  const Vec3 d = X_WM * chin - chin;
+  ASSERT_GT(std::abs(d.z()), 0.01);
+  const Vec3 p(0.02, -0.11, 0.03);  // the neck's front
+  for (int k = 1; k <= kBlendSteps; ++k) {
+    const BodyId id = neck_body(k);
+    EXPECT_EQ(neck_level(id), k);
+    EXPECT_EQ(translate_level(id), -1);
+    EXPECT_EQ(blend_level(id), -1);
+    EXPECT_LT(static_cast<int>(id), kBodyCount);
+    EXPECT_EQ(std::string(body_name(id)), "neck_" + std::to_string(k) + "_of_8");
+    const Iso3& X_WB = b[static_cast<int>(id)].X_WB;
+    const double w = double(k) / kBlendSteps;
+    EXPECT_TRUE(X_WB.linear().isApprox(Eigen::Matrix3d::Identity(), 1e-15)) << k;
+    EXPECT_LT((X_WB * p - p - w * s.cwiseProduct(d)).norm(), 1e-15) << k;
+    EXPECT_EQ((X_WB * p - p).z(), 0.0) << k;  // no backward swing
+    EXPECT_TRUE(X_WB.isApprox(translate_pose(X_WM, w, chin, s), 1e-15)) << k;
+    // The translating frames do not see the scale; with the default the two coincide.
+    EXPECT_TRUE(b[static_cast<int>(translate_body(k))].X_WB.isApprox(
+        same[static_cast<int>(translate_body(k))].X_WB, 1e-15));
+    EXPECT_TRUE(same[static_cast<int>(id)].X_WB.isApprox(
+        same[static_cast<int>(translate_body(k))].X_WB, 1e-15));
+  }
+  EXPECT_EQ(neck_level(translate_body(kBlendSteps)), -1);
+  EXPECT_EQ(neck_level(BodyId::kMandible), -1);
+}
+
 // Velocities: central differences of the point positions over +-h, to O(h^2).
 void expect_velocities_match_poses(const BodyMotion& motion, double t) {
   const double h = 1e-6;
@@ -146,6 +186,7 @@ void expect_velocities_match_poses(const BodyMotion& motion, double t) {
 TEST(BlendFrames, VelocitiesAreTheDerivativesOfThePoses) {
   SinusoidalMotion jaw(opening(Vec3(0.0, 0.01, -0.02), Vec3(0.001, -0.004, 0.006)));
   jaw.set_translate_point_S(Vec3(0.0, -0.08, 0.076));  // the translating frames move too
+  jaw.set_neck_scale_S(Vec3(0.5, 3.0, 0.0));           // and the neck frames, scaled
   for (double t : {0.0, 0.2, 0.45, 0.9}) expect_velocities_match_poses(jaw, t);
   // A moving skull: the frames follow the relative motion, carried by the skull.
   SinusoidalMotionSpec head = opening(Vec3(0.01, 0.0, 0.0), Vec3(0.002, 0.0, -0.003));
@@ -258,6 +299,54 @@ TEST(BlendFrames, SubmentalAnchorsMoveOntoTheTranslatingFramesWithDepth) {
   // Off (the default) no anchor is on a translating frame.
   const FaceSkin turn = build_face_skin(strip(), FaceSkinParams{});
   for (const Anchor& a : turn.model.anchors) EXPECT_EQ(translate_level(a.body), -1);
+  for (const Anchor& a : skin.model.anchors) EXPECT_EQ(neck_level(a.body), -1);  // neck off
+}
+
+// neck_scale: below neck_top_m the translating share of an inner point's anchors moves
+// onto the neck frames by a smoothstep sigma that reaches 1 at neck_bottom_m; the
+// stiffness and the mean level stay as they were, and on every frame family the split
+// is that of the same weight.
+TEST(BlendFrames, BelowTheNeckTopTheTranslatingShareMovesOntoTheNeckFrames) {
+  FaceSkinParams p;
+  p.blend_width_m = 0.02;
+  p.submental_frames = SubmentalFrames::kTranslate;
+  p.translate_top_m = 0.0;
+  p.translate_bottom_m = -0.01;
+  p.neck_top_m = -0.015;
+  p.neck_bottom_m = -0.035;
+  p.neck_scale = Vec3(1.0, 3.0, 0.0);
+  const FaceSkin skin = build_face_skin(strip(), p);
+  ASSERT_EQ(skin.neck_share.size(), skin.inner_W.size());
+  std::map<std::pair<int, int>, std::array<double, 4>> sums;  // ks, ks level, translating, neck
+  for (const Anchor& a : skin.model.anchors) {
+    int v = -1;
+    for (int u = 0; u < static_cast<int>(skin.inner_W.size()); ++u)
+      if ((skin.inner_W[u] - a.p_BQ).norm() < 1e-12) v = u;
+    ASSERT_GE(v, 0);
+    const int t = translate_level(a.body), n = neck_level(a.body);
+    auto& s = sums[{a.node, v}];
+    s[0] += a.ks;
+    s[1] += a.ks * (t > 0 ? t : n > 0 ? n : blend_level(a.body));
+    s[2] += t > 0 ? a.ks : 0.0;
+    s[3] += n > 0 ? a.ks : 0.0;
+  }
+  int on_neck = 0;
+  for (const auto& [key, s] : sums) {
+    const int v = key.second;
+    const double y = skin.inner_W[v].y();
+    const double u = std::clamp((p.neck_top_m - y) / (p.neck_top_m - p.neck_bottom_m), 0.0, 1.0);
+    const double sigma = u * u * (3.0 - 2.0 * u);
+    EXPECT_NEAR(skin.neck_share[v], sigma, 1e-12);
+    EXPECT_NEAR(s[0], p.anchor_ks, 1e-12);
+    EXPECT_NEAR(s[1] / s[0], skin.mandible_weight[v] * kBlendSteps, 1e-9);
+    if (skin.mandible_weight[v] >= 1.0 / kBlendSteps) {
+      const double tau = skin.translate_share[v];
+      EXPECT_NEAR(s[2], tau * (1.0 - sigma) * p.anchor_ks, 1e-12);
+      EXPECT_NEAR(s[3], tau * sigma * p.anchor_ks, 1e-12);
+      on_neck += s[3] > 0.0;
+    }
+  }
+  EXPECT_GT(on_neck, 0);
 }
 
 TEST(BlendFrames, FaceAnchorsSplitBetweenNeighbouringFrames) {

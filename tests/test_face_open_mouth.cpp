@@ -388,6 +388,22 @@ OpenMouth open_mouth(BlendPath path, double corner_radius_m = -1.0, const std::s
       }
       std::fclose(e);
     }
+    if (std::FILE* f3 = std::fopen((std::string(dump) + ".tris").c_str(), "w")) {
+      std::fprintf(f3, "a,b,c,cos_turn\n");  // cosine of the normal's turn from its expected
+      for (const auto& t : scene.face->triangles) {
+        auto normal = [&](const SkinState& q) {
+          return Vec3((q.x(t[1]) - q.x(t[0])).cross(q.x(t[2]) - q.x(t[0])));
+        };
+        const double w = (scene.face->mandible_weight[t[0]] + scene.face->mandible_weight[t[1]] +
+                          scene.face->mandible_weight[t[2]]) /
+                         3.0;
+        const Vec3 expected =
+            blend_pose(rec.X_WM, w, Vec3::Zero()).linear() * normal(scene.initial);
+        std::fprintf(f3, "%d,%d,%d,%.5f\n", t[0], t[1], t[2],
+                     normal(rec.last).normalized().dot(expected.normalized()));
+      }
+      std::fclose(f3);
+    }
   }
   o.simulate_s = std::chrono::duration<double>(t1 - t0).count();
   o.check_s = std::chrono::duration<double>(t2 - t1).count();

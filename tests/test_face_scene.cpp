@@ -173,6 +173,12 @@ TEST(FaceScene, OutOfRangePinWeightsOrModiolusValuesAreRefused) {
        "s.json: skin.face.translate_bottom_m: translate_bottom_m must be below translate_top_m"},
       {{{"translate_top_m", -0.1}},
        "s.json: skin.face.translate_top_m: translate_bottom_m must be below translate_top_m"},
+      {{{"neck_bottom_m", -0.09}},
+       "s.json: skin.face.neck_bottom_m: neck_bottom_m must be below neck_top_m"},
+      {{{"neck_top_m", -0.13}},
+       "s.json: skin.face.neck_top_m: neck_bottom_m must be below neck_top_m"},
+      {{{"neck_scale", {1, 3, -0.5}}},
+       "s.json: skin.face.neck_scale: each factor (x, y, z) must be >= 0"},
       {{{"submental_frames", "slide"}},
        "s.json: skin.face.submental_frames: unknown submental frames 'slide' (expected turn or "
        "translate)"},

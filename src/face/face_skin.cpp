@@ -199,6 +199,8 @@ void add_anchor_pair(FaceSkin& skin, int i, int j, const FaceSkinParams& p, doub
   // tau of the stiffness on the translating frames T (level 0 is the skull), the rest
   // on the turning ones.
   const double tau = skin.translate_share.empty() ? 0.0 : skin.translate_share[j];
+  // sigma of the translating share on the neck frames N.
+  const double sigma = skin.neck_share.empty() ? 0.0 : skin.neck_share[j];
   constexpr double kNegligible = 1e-9;
   auto add = [&](BodyId body, double share) {
     if (share <= kNegligible) return;
@@ -208,10 +210,14 @@ void add_anchor_pair(FaceSkin& skin, int i, int j, const FaceSkinParams& p, doub
   const auto translating = [](int level) {
     return level <= 0 ? BodyId::kSkull : translate_body(level);
   };
+  const auto neck = [](int level) { return level <= 0 ? BodyId::kSkull : neck_body(level); };
+  const double t_share = tau * (1.0 - sigma), n_share = tau * sigma;
   add(blend_body(k * stride), (1.0 - tau) * (1.0 - f));
   add(blend_body((k + 1) * stride), (1.0 - tau) * f);
-  add(translating(k * stride), tau * (1.0 - f));
-  add(translating((k + 1) * stride), tau * f);
+  add(translating(k * stride), t_share * (1.0 - f));
+  add(translating((k + 1) * stride), t_share * f);
+  add(neck(k * stride), n_share * (1.0 - f));
+  add(neck((k + 1) * stride), n_share * f);
 }
 
 // Lip seal: each upper-lip boundary vertex joined to the nearest lower-lip boundary
@@ -348,6 +354,20 @@ std::vector<double> translate_shares(const SurfaceMesh& mesh, const FaceSkinPara
   return tau;
 }
 
+// The share sigma of each inner point's translating anchors on the neck frames
+// (FaceSkinParams::neck_scale): a smoothstep in the rest height, 0 above neck_top_m, 1
+// below neck_bottom_m. Empty when the frames all turn or the neck frames are off.
+std::vector<double> neck_shares(const SurfaceMesh& mesh, const FaceSkinParams& p) {
+  if (p.submental_frames != SubmentalFrames::kTranslate || p.neck_scale == Vec3::Ones()) return {};
+  std::vector<double> sigma(mesh.vertices_W.size());
+  const double span = p.neck_top_m - p.neck_bottom_m;
+  for (std::size_t i = 0; i < sigma.size(); ++i) {
+    const double s = std::clamp((p.neck_top_m - mesh.vertices_W[i].y()) / span, 0.0, 1.0);
+    sigma[i] = s * s * (3.0 - 2.0 * s);
+  }
+  return sigma;
+}
+
 // The anchor stiffness factor of a node of mass m (FaceSkinParams::anchor_area_m2):
 // max(1, A / A_ref) with its lumped area A = m / (rho t).
 double anchor_area_scale(double mass_kg, const FaceSkinParams& p) {
@@ -398,6 +418,8 @@ FaceSkin build_face_skin(const SurfaceMesh& mesh, const FaceSkinParams& p) {
 
   skin.translate_share = translate_shares(mesh, p);
   skin.translate_point_S = p.chin_point_m;
+  skin.neck_share = neck_shares(mesh, p);
+  skin.neck_scale_S = p.neck_scale;
   skin.model.mass_kg = lumped_masses(mesh, p);
   skin.model.node_damping = p.node_damping;
   skin.model.gravity = p.gravity;

@@ -92,7 +92,22 @@ int translate_level(BodyId body) {
   return -1;
 }
 
-void complete_translate_frames(AllBodyKinematics& bodies, const Vec3& p_SC) {
+namespace {
+constexpr int kFirstNeckId = kFirstTranslateId + kBlendSteps;
+}  // namespace
+
+BodyId neck_body(int k) {
+  return static_cast<BodyId>(kFirstNeckId + std::clamp(k, 1, kBlendSteps) - 1);
+}
+
+int neck_level(BodyId body) {
+  const int id = static_cast<int>(body);
+  if (id >= kFirstNeckId && id < kFirstNeckId + kBlendSteps) return id - kFirstNeckId + 1;
+  return -1;
+}
+
+void complete_translate_frames(AllBodyKinematics& bodies, const Vec3& p_SC,
+                               const Vec3& neck_scale_S) {
   const BodyKinematics& S = bodies[static_cast<int>(BodyId::kSkull)];
   const BodyKinematics& M = bodies[static_cast<int>(BodyId::kMandible)];
   const Mat3 R_WS = S.X_WB.linear();
@@ -102,6 +117,8 @@ void complete_translate_frames(AllBodyKinematics& bodies, const Vec3& p_SC) {
   const Vec3 q_W = S.X_WB * q_S;
   const Vec3 d_S = q_S - p_SC;
   const Vec3 d_dot_S = R_WS.transpose() * (material_velocity(M, q_W) - material_velocity(S, q_W));
+  const Vec3 n_S = neck_scale_S.cwiseProduct(d_S);  // the neck frames' copy
+  const Vec3 n_dot_S = neck_scale_S.cwiseProduct(d_dot_S);
   for (int k = 1; k <= kBlendSteps; ++k) {
     const double w = static_cast<double>(k) / kBlendSteps;
     BodyKinematics& B = bodies[static_cast<int>(translate_body(k))];
@@ -109,6 +126,11 @@ void complete_translate_frames(AllBodyKinematics& bodies, const Vec3& p_SC) {
     B.X_WB.translation() = S.X_WB * (w * d_S);
     B.w_WB = S.w_WB;
     B.v_WBo = material_velocity(S, B.X_WB.translation()) + R_WS * (w * d_dot_S);
+    BodyKinematics& N = bodies[static_cast<int>(neck_body(k))];
+    N.X_WB.linear() = R_WS;
+    N.X_WB.translation() = S.X_WB * (w * n_S);
+    N.w_WB = S.w_WB;
+    N.v_WBo = material_velocity(S, N.X_WB.translation()) + R_WS * (w * n_dot_S);
   }
 }
 

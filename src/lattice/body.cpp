@@ -20,10 +20,16 @@ const char* body_name(BodyId body) {
       "translate_1_of_8", "translate_2_of_8", "translate_3_of_8", "translate_4_of_8",
       "translate_5_of_8", "translate_6_of_8", "translate_7_of_8", "translate_8_of_8"};
   static_assert(sizeof(kTranslateNames) / sizeof(kTranslateNames[0]) == kBlendSteps);
+  static const char* const kNeckNames[] = {"neck_1_of_8", "neck_2_of_8", "neck_3_of_8",
+                                           "neck_4_of_8", "neck_5_of_8", "neck_6_of_8",
+                                           "neck_7_of_8", "neck_8_of_8"};
+  static_assert(sizeof(kNeckNames) / sizeof(kNeckNames[0]) == kBlendSteps);
   const int k = blend_level(body);
   if (k > 0 && k < kBlendSteps) return kBlendNames[k - 1];
   const int t = translate_level(body);
-  return t > 0 ? kTranslateNames[t - 1] : "?";
+  if (t > 0) return kTranslateNames[t - 1];
+  const int n = neck_level(body);
+  return n > 0 ? kNeckNames[n - 1] : "?";
 }
 
 std::optional<BodyId> body_from_name(std::string_view name) {
@@ -36,7 +42,7 @@ std::optional<BodyId> body_from_name(std::string_view name) {
 void BodyMotion::kinematics(double t_s, AllBodyKinematics& out) const {
   rigid_kinematics(t_s, out);
   complete_blend_frames(out, blend_pivot_S());
-  complete_translate_frames(out, translate_point_S_);
+  complete_translate_frames(out, translate_point_S_, neck_scale_S_);
 }
 
 void StaticBodies::rigid_kinematics(double /*t_s*/, AllBodyKinematics& out) const {
@@ -66,6 +72,7 @@ void SinusoidalMotion::rigid_kinematics(double t_s, AllBodyKinematics& out) cons
 FrozenMotion::FrozenMotion(const BodyMotion& source, double t_frozen_s)
     : pivot_S_(source.blend_pivot_S()) {
   set_translate_point_S(source.translate_point_S());
+  set_neck_scale_S(source.neck_scale_S());
   source.kinematics(t_frozen_s, frozen_);
   for (BodyKinematics& k : frozen_) {
     k.w_WB.setZero();

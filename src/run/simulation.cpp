@@ -21,7 +21,10 @@ std::unique_ptr<BodyMotion> make_body_motion(const Scene& scene, double frame_pe
     m = std::make_unique<StaticBodies>();
   }
   // The face's translating frames follow its chin point (FaceSkinParams::chin_point_m).
-  if (scene.face) m->set_translate_point_S(scene.face->translate_point_S);
+  if (scene.face) {
+    m->set_translate_point_S(scene.face->translate_point_S);
+    m->set_neck_scale_S(scene.face->neck_scale_S);
+  }
   return m;
 }
 

@@ -88,6 +88,15 @@ FaceSkinParams read_params(const JsonReader& r, const Vec3& gravity) {
         .fail("translate_bottom_m must be below translate_top_m");
   }
   p.chin_point_m = r.vec3("chin_point_m", p.chin_point_m);
+  p.neck_scale = r.vec3("neck_scale", p.neck_scale);
+  if (!(p.neck_scale.minCoeff() >= 0.0))
+    r.at("neck_scale").fail("each factor (x, y, z) must be >= 0");
+  p.neck_top_m = r.number("neck_top_m", p.neck_top_m, Range::kAny);
+  p.neck_bottom_m = r.number("neck_bottom_m", p.neck_bottom_m, Range::kAny);
+  if (!(p.neck_bottom_m < p.neck_top_m)) {
+    (r.has("neck_bottom_m") ? r.at("neck_bottom_m") : r.at("neck_top_m"))
+        .fail("neck_bottom_m must be below neck_top_m");
+  }
   p.lip_seal_ks = r.number("lip_seal_ks", p.lip_seal_ks, Range::kNonNegative);
   p.lip_seal_max_gap_m = r.number("lip_seal_max_gap_m", p.lip_seal_max_gap_m, Range::kPositive);
   p.node_damping = r.number("node_damping", p.node_damping, Range::kNonNegative);
@@ -168,6 +177,9 @@ FaceSkin read_face(const JsonReader& r, const fs::path& scene_dir, const Vec3& g
                    "translate_top_m",
                    "translate_bottom_m",
                    "chin_point_m",
+                   "neck_scale",
+                   "neck_top_m",
+                   "neck_bottom_m",
                    "bone_contact"});
   const FaceMeshSource src = read_source(r, scene_dir);
   eyes.clear();

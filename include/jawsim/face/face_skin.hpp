@@ -109,6 +109,17 @@ struct FaceSkinParams {
   /// The jaw point C whose displacement the translating frames take a fraction of (the
   /// chin: menton of the bundled mandible), head frame at rest, m.
   Vec3 chin_point_m{0.0, -0.080, 0.076};
+  /// Neck frames (kTranslate only): below neck_top_m the translating share of an inner
+  /// point blends toward the neck frames N(w) = [I | w diag(neck_scale) d_C] (a smoothstep
+  /// sigma in the rest height, fully so below neck_bottom_m), each component (x, y, z,
+  /// head frame) of the chin's displacement scaled. With (1, s_y, 0) the neck's front
+  /// descends with the chin without its backward swing: at 38 deg the chin goes 36 mm
+  /// down and 57 mm back, and the throat's skin, carried back by w times that, closed up
+  /// against the side of the neck (held by the skull) and folded there. Off while
+  /// neck_scale is (1, 1, 1) (N = T). Each component >= 0.
+  Vec3 neck_scale{1.0, 1.0, 1.0};
+  double neck_top_m = -0.095;         ///< y where sigma starts to rise, m
+  double neck_bottom_m = -0.115;      ///< y where sigma reaches 1, m, < neck_top_m
   double lip_seal_ks = 0.0;           ///< springs across the mouth slit (rest: the lips' gap), N/m
   double lip_seal_max_gap_m = 0.002;  ///< lips farther apart at rest are not sealed, m
   double node_damping = 0.01;         ///< N s/m
@@ -125,7 +136,10 @@ struct FaceSkin {
   std::vector<double> corner_distance_m;      ///< per node: surface distance to a mouth corner
   /// per node: the share tau of its inner point's anchors on the translating frames
   std::vector<double> translate_share;
-  Vec3 translate_point_S = Vec3::Zero();       ///< chin point C for BodyMotion, skull frame, m
+  Vec3 translate_point_S = Vec3::Zero();  ///< chin point C for BodyMotion, skull frame, m
+  /// per node: the share sigma of its inner point's translating anchors on the neck frames
+  std::vector<double> neck_share;
+  Vec3 neck_scale_S = Vec3::Ones();            ///< the neck frames' factor on each component of d_C
   std::vector<std::pair<int, int>> lip_pairs;  ///< sealed (upper, lower) lip vertices
   BlendPath blend_path = BlendPath::kArc;      ///< how the blended inner points move
   int edge_springs = 0;

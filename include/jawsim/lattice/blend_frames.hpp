@@ -36,6 +36,14 @@
 /// chin in proportion to its weight, without the turn that carries it into the neck.
 /// Their rotation is the skull's. T(w) for w between two levels is again split
 /// linearly, and since the T(w) form a straight line in w that split is exact.
+///
+/// Neck frames (FaceSkinParams::neck_scale): kBlendSteps more,
+///   N(w_k): p -> p + w_k diag(s) d_C,
+/// the same translation with each skull-frame component of d_C scaled by s. With
+/// s = (1, s_y, 0) the neck's front descends with the chin without its backward swing:
+/// the chin goes 57 mm back at 38 deg, and the throat's skin carried back by w times
+/// that closed up against the side of the neck, held by the skull, and folded there.
+/// Mixing T(w) and N(w) is exact too (both translate linearly in w).
 
 #include "jawsim/lattice/body.hpp"
 
@@ -54,10 +62,18 @@ BodyId translate_body(int k);
 /// Level k in [1, kBlendSteps] of a body from translate_body, -1 for any other body.
 int translate_level(BodyId body);
 
-/// T(w) above: the skull's rotation, translated by w d_C with d_C = X_SM p_SC - p_SC.
-inline Iso3 translate_pose(const Iso3& X_SM, double w, const Vec3& p_SC) {
+/// The neck frame of weight k / kBlendSteps, k in [1, kBlendSteps] (body ids after the
+/// translating frames).
+BodyId neck_body(int k);
+/// Level k in [1, kBlendSteps] of a body from neck_body, -1 for any other body.
+int neck_level(BodyId body);
+
+/// T(w) above (N(w) with scale_S = s): the skull's rotation, translated by w d_C with
+/// d_C = diag(scale_S) (X_SM p_SC - p_SC).
+inline Iso3 translate_pose(const Iso3& X_SM, double w, const Vec3& p_SC,
+                           const Vec3& scale_S = Vec3::Ones()) {
   Iso3 X_SB = Iso3::Identity();
-  X_SB.translation() = w * (X_SM * p_SC - p_SC);
+  X_SB.translation() = w * scale_S.cwiseProduct(X_SM * p_SC - p_SC);
   return X_SB;
 }
 
@@ -79,10 +95,12 @@ inline Iso3 blend_pose(const Iso3& X_SM, double w, const Vec3& p_SP) {
 /// allocation. p_SP: the pivot in the skull frame, m.
 void complete_blend_frames(AllBodyKinematics& bodies, const Vec3& p_SP);
 
-/// Fills the translating frames' entries from the skull and mandible entries: pose
-/// X_WB = X_WS T(w_k), angular velocity the skull's, origin velocity the skull's
-/// material velocity there plus R_WS w_k d_C' (d_C' the chin's velocity relative to
-/// the skull, in S). No allocation. p_SC: the chin point in the skull frame, m.
-void complete_translate_frames(AllBodyKinematics& bodies, const Vec3& p_SC);
+/// Fills the translating and the neck frames' entries from the skull and mandible
+/// entries: pose X_WB = X_WS T(w_k) (X_WS N(w_k)), angular velocity the skull's, origin
+/// velocity the skull's material velocity there plus R_WS w_k d_C' (d_C' the chin's
+/// velocity relative to the skull, in S; scaled like d_C for N). No allocation. p_SC:
+/// the chin point in the skull frame, m; neck_scale_S: s of the neck frames.
+void complete_translate_frames(AllBodyKinematics& bodies, const Vec3& p_SC,
+                               const Vec3& neck_scale_S = Vec3::Ones());
 
 }  // namespace jawsim

@@ -19,12 +19,14 @@ using Iso3 = Eigen::Isometry3d;
 /// `kMandible` moves with the jaw. Values from 3 on are the blend frames between skull
 /// and mandible (blend_frames.hpp), which only the face skin's inner layer uses: first
 /// the kBlendSteps - 1 that turn about the hinge, then the kBlendSteps that only
-/// translate with a point of the jaw (the chin), for the skin under the mandible.
+/// translate with a point of the jaw (the chin), for the skin under the mandible, then
+/// the kBlendSteps neck frames that translate with a scaled copy of that displacement
+/// (its descent without its backward swing), for the neck's front.
 enum class BodyId : int { kWorld = 0, kSkull = 1, kMandible = 2 };
 /// Intervals between the skull (blend weight 0) and the mandible (1): kBlendSteps - 1
 /// blend frames lie between them (blend_frames.hpp).
 inline constexpr int kBlendSteps = 8;
-inline constexpr int kBodyCount = 3 + (kBlendSteps - 1) + kBlendSteps;
+inline constexpr int kBodyCount = 3 + (kBlendSteps - 1) + 2 * kBlendSteps;
 
 /// Scene-file name of a body ("world", "skull", "mandible"; "blend_K_of_8" for blend
 /// frame K, which scene files cannot name).
@@ -81,6 +83,10 @@ class BodyMotion {
   /// `chin_point_m`. Set once by whoever builds the motion; the origin by default.
   void set_translate_point_S(const Vec3& p_SC) { translate_point_S_ = p_SC; }
   const Vec3& translate_point_S() const { return translate_point_S_; }
+  /// The factor on each skull-frame component of the chin's displacement that the neck
+  /// frames take (neck_body, FaceSkinParams::neck_scale); all of it by default.
+  void set_neck_scale_S(const Vec3& scale_S) { neck_scale_S_ = scale_S; }
+  const Vec3& neck_scale_S() const { return neck_scale_S_; }
 
  protected:
   /// World, skull and mandible at t_s (the blend frames' entries are overwritten).
@@ -88,6 +94,7 @@ class BodyMotion {
 
  private:
   Vec3 translate_point_S_ = Vec3::Zero();
+  Vec3 neck_scale_S_ = Vec3::Ones();
 };
 
 /// Every body at rest at the identity pose.
