@@ -10,6 +10,8 @@
 #include "jawsim/lattice/blend_frames.hpp"
 #include "jawsim/scene/scene.hpp"
 
+#include "former_eat_integrator.hpp"
+
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -405,6 +407,7 @@ const std::string kEat = std::string(JAWSIM_SOURCE_ASSETS) + "/scenes/eat.json";
 json eat_on_the_coarse_face() {
   std::ifstream in(kEat);
   json j = json::parse(in);
+  j["skin"]["face"] = testing::former_eat_face();  // the face's keys, not the head's
   j["skin"]["face"]["mesh"] = "../meshes/face_coarse.glb";
   return j;
 }

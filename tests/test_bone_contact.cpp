@@ -12,6 +12,8 @@
 #include "jawsim/lattice/newton_matrix.hpp"
 #include "jawsim/scene/scene.hpp"
 
+#include "former_eat_integrator.hpp"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
@@ -188,6 +190,7 @@ TEST(BoneContact, TheMandiblesPiecesCoverItAndHugIt) {
 // eat.json's scene with the face mesh and face keys replaced.
 json eat_with(const std::string& mesh, const json& keys) {
   json j = json::parse(std::ifstream(kAssets + "/scenes/eat.json"));
+  j["skin"]["face"] = testing::former_eat_face();  // without the head's contact
   j["skin"]["face"]["mesh"] = mesh;
   for (const auto& [key, value] : keys.items()) j["skin"]["face"][key] = value;
   return j;
@@ -219,6 +222,26 @@ TEST(BoneContact, OffByDefaultAndTheHeadAtRestIsUntouched) {
   compute_net_forces(*off.skin, bodies, off.initial.x_W.data(), off.initial.v_W.data(),
                      f_off.data());
   EXPECT_TRUE(f_on == f_off);
+}
+
+// The pairs left out at rest are a warning only when they are many (over 2 % of the
+// tested nodes: pieces too coarse or a margin too wide for the skin); eat.json's few, in
+// concave spots of the bone, are not.
+TEST(BoneContact, ManyNodesInsideAPieceAtRestAreAWarning) {
+  const std::string file = kAssets + "/scenes/eat.json";
+  const Scene eat = load_scene(file);
+  EXPECT_FALSE(eat.skin->bone_contact.empty());
+  EXPECT_GT(eat.skin->bone_contact.excluded_at_rest, 0);
+  EXPECT_TRUE(eat.warnings.empty()) << eat.warnings.front();
+  const Scene wide = parse_scene(
+      eat_with("../meshes/head.glb", {{"bone_contact", {{"margin_m", 0.008}}}}).dump(), file);
+  const int left_out = wide.skin->bone_contact.excluded_at_rest;
+  ASSERT_GT(left_out, 0.02 * wide.skin->bone_contact.nodes.size());
+  ASSERT_EQ(wide.warnings.size(), 1u);
+  EXPECT_EQ(wide.warnings.front(), file + ": skin.face.bone_contact: " + std::to_string(left_out) +
+                                       " (node, piece) pairs have the node inside the piece at "
+                                       "rest and are left out of the contact (lower margin_m or "
+                                       "use more pieces)");
 }
 
 TEST(BoneContact, BadKeysAreRefusedWithTheirKey) {

@@ -59,6 +59,7 @@ json eat_with_sleeping_rk4() {
   const fs::path assets = JAWSIM_SOURCE_ASSETS;
   json j = json::parse(read_file(assets / "scenes" / "eat.json"));
   j["integrator"] = testing::former_eat_integrator();
+  j["skin"]["face"] = testing::former_eat_face();  // the default face, not the head
   for (auto& [key, path] : j["jaw"]["meshes"].items()) {
     path = (assets / "meshes" / fs::path(path.get<std::string>()).filename()).string();
   }

@@ -16,6 +16,8 @@
 #include "jawsim/run/runner.hpp"
 #include "jawsim/scene/scene.hpp"
 
+#include "former_eat_integrator.hpp"
+
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <Eigen/Geometry>
@@ -293,6 +295,7 @@ const fs::path& eat_run() {
     json j = testing::load_json(std::string(JAWSIM_SOURCE_ASSETS) + "/scenes/eat.json");
     for (auto& [name, file] : j["jaw"]["meshes"].items())
       file = meshes + fs::path(file.get<std::string>()).filename().string();
+    j["skin"]["face"] = testing::former_eat_face();  // the face's keys, not the head's
     j["skin"]["face"]["mesh"] = meshes + "face_coarse.glb";
     j["skin"]["face"]["eyes"] = meshes + "eyes.obj";  // skull-fixed eyeballs (issue 15)
     const fs::path scene_file =

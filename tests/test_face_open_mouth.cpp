@@ -293,19 +293,50 @@ void measure_skin(const FaceSkin& face, const SkinState& s, const Iso3& X_WM, Op
 // as given.
 // corner_radius_m < 0: the scene's own value; mesh empty: the scene's face mesh, else a
 // path relative to the scene file.
+// eat.json's face before it became the closed head (issue 15, eighth pass): face.glb
+// with the harmonic field (README "Mouth corners"), the keys chew.json still uses. A
+// null erases a key of eat.json's.
+json former_face_keys() {
+  return {
+      {"mesh", "../meshes/face.glb"}, {"eyes", nullptr},         {"bend_ks", 6},
+      {"anchor_area_m2", nullptr},    {"harmonic_lower_w", 0.6}, {"lip_weights", {0.1, 0.4, 0.6}},
+      {"submental_frames", nullptr},  {"neck_scale", nullptr},   {"neck_top_m", nullptr},
+      {"neck_bottom_m", nullptr},     {"bone_contact", nullptr}};
+}
+
+// Each key of `keys` set in `face`, or erased when null.
+void merge_face_keys(json& face, const json& keys) {
+  for (const auto& [key, value] : keys.items()) {
+    if (value.is_null()) {
+      face.erase(key);
+    } else {
+      face[key] = value;
+    }
+  }
+}
+
+// The former face keys with `more` on top.
+json former_face_keys(const json& more) {
+  json keys = former_face_keys();
+  for (const auto& [key, value] : more.items()) keys[key] = value;
+  return keys;
+}
+
 // eat.json's face keys before issue 15's harmonic setting (the band field with the
 // corner region), for the variants measured with it.
 json former_band_keys() {
-  return {{"blend_field", "band"},
-          {"anchor_ks", 4},
-          {"corner_radius_m", 0.04},
-          {"modiolus_radius_m", 0.0}};
+  return former_face_keys({{"blend_field", "band"},
+                           {"anchor_ks", 4},
+                           {"corner_radius_m", 0.04},
+                           {"modiolus_radius_m", 0.0}});
 }
 
-// scene_integrator: eat.json's own integrator (BDF2 at 1/30 s; 1/60 s on the head) instead of the
-// former RK4 at 0.5 ms with sleeping.
+// scene_integrator: eat.json's own integrator (BDF2 at 1/60 s) instead of the former RK4 at
+// 0.5 ms with sleeping; dt_s > 0 replaces its step (the head's variants before the eighth
+// pass were measured at 1/60 s).
 OpenMouth open_mouth(BlendPath path, double corner_radius_m = -1.0, const std::string& mesh = "",
-                     const json& face_keys = json::object(), bool scene_integrator = false) {
+                     const json& face_keys = json::object(), bool scene_integrator = false,
+                     double dt_s = 0.0) {
   const std::string eat = kAssets + "/scenes/eat.json";
   json j = load_json(eat);
   j["duration_s"] = 0.7;
@@ -320,19 +351,13 @@ OpenMouth open_mouth(BlendPath path, double corner_radius_m = -1.0, const std::s
   // README's implicit section). eat.json's own setting runs on its own integrator.
   if (std::getenv("JAWSIM_OPEN_MOUTH_SCENE_INTEGRATOR")) scene_integrator = true;  // experiments
   if (!scene_integrator) j["integrator"] = testing::former_eat_integrator();
-  for (const auto& [key, value] : face_keys.items()) j["skin"]["face"][key] = value;
+  merge_face_keys(j["skin"]["face"], face_keys);
   if (corner_radius_m >= 0.0) j["skin"]["face"]["corner_radius_m"] = corner_radius_m;
   if (!mesh.empty()) j["skin"]["face"]["mesh"] = mesh;
   if (const char* extra = std::getenv("JAWSIM_OPEN_MOUTH_FACE_KEYS")) {  // experiments
-    const json keys = json::parse(extra);
-    for (const auto& [key, value] : keys.items()) j["skin"]["face"][key] = value;
+    merge_face_keys(j["skin"]["face"], json::parse(extra));
   }
-  // The head's figures on eat.json's integrator were measured at its former 1/60 s: at
-  // eat.json's 1/30 s BDF2's Newton iteration stops on the head at 0.37 s.
-  if (scene_integrator &&
-      j["skin"]["face"].value("mesh", std::string()).find("head") != std::string::npos) {
-    j["integrator"]["dt_s"] = 1.0 / 60.0;
-  }
+  if (scene_integrator && dt_s > 0.0) j["integrator"]["dt_s"] = dt_s;
   const Scene scene = parse_scene(j.dump(), eat);
   Recorder rec;
   const auto t0 = std::chrono::steady_clock::now();
@@ -443,11 +468,21 @@ OpenMouth open_mouth(BlendPath path, double corner_radius_m = -1.0, const std::s
   return o;
 }
 
-// eat.json as it is (the harmonic field, face keys only; README "Mouth corners"), on its
-// own integrator. Measured: nothing through teeth or bone, nearest node 13.9 mm from a
-// lower molar.
+// eat.json as it is (the closed head with the harmonic field, translating and neck
+// frames and bone contact; README "The bundled head", eighth pass), on its own
+// integrator (BDF2 at 1/60 s). Measured: nothing through teeth or bone, nearest node
+// 19.1 mm from a lower molar.
 const OpenMouth& open_mouth_eat() {
   static const OpenMouth o = open_mouth(BlendPath::kArc, -1.0, "", json::object(), true);
+  return o;
+}
+
+// eat.json's face before the head (face.glb, the keys chew.json still uses), on
+// eat.json's integrator at the 1/30 s it had then. Measured: nothing through teeth or bone, nearest
+// node 13.9 mm from a lower molar.
+const OpenMouth& open_mouth_face() {
+  static const OpenMouth o =
+      open_mouth(BlendPath::kArc, -1.0, "", former_face_keys(), true, 1.0 / 30.0);
   return o;
 }
 
@@ -459,14 +494,16 @@ const OpenMouth& open_mouth_band() {
 }
 
 TEST(FaceOpenMouth, AtFullGapeTheSkinCoversTeethAndJawExceptThroughTheMouth) {
-  const OpenMouth& o = open_mouth_eat();
-  EXPECT_GT(o.opening_rad, 37.0 * M_PI / 180.0);  // full gape
-  EXPECT_EQ(o.through_upper_teeth, 0);
-  EXPECT_EQ(o.through_lower_teeth, 0);
-  EXPECT_EQ(o.through_mandible, 0);
-  EXPECT_EQ(o.through_skull, 0);
-  EXPECT_EQ(o.nodes_in_teeth, 0);
-  EXPECT_GT(o.molar_clearance_m, 2e-3);
+  for (const OpenMouth* p : {&open_mouth_eat(), &open_mouth_face()}) {
+    const OpenMouth& o = *p;
+    EXPECT_GT(o.opening_rad, 37.0 * M_PI / 180.0);  // full gape
+    EXPECT_EQ(o.through_upper_teeth, 0);
+    EXPECT_EQ(o.through_lower_teeth, 0);
+    EXPECT_EQ(o.through_mandible, 0);
+    EXPECT_EQ(o.through_skull, 0);
+    EXPECT_EQ(o.nodes_in_teeth, 0);
+    EXPECT_GT(o.molar_clearance_m, 2e-3);
+  }
 }
 
 // The band field (eat.json before the harmonic setting) covers the jaw too: no skin
@@ -520,10 +557,13 @@ TEST(FaceOpenMouth, OnTheHeadAtFullGapeNoSkinTriangleCutsTeethOrBone) {
 // head's other figures on eat.json's keys (README "The bundled head"): 107 triangles
 // through the mandible under the chin, 43 turned over at the neck cut behind the rami,
 // largest strain 0.62; so the head is not yet the default face.
-// The head on eat.json's keys with area anchors: one run shared by the tests below.
+// (The fifth to seventh passes' runs below: the head on eat.json's former face keys,
+// former_face_keys, at the 1/60 s they were measured with.)
+// The head on eat.json's former keys with area anchors: one run shared by the tests below.
 const OpenMouth& open_mouth_head_eat() {
   static const OpenMouth o =
-      open_mouth(BlendPath::kArc, -1.0, "../meshes/head.glb", {{"anchor_area_m2", 2.5e-5}}, true);
+      open_mouth(BlendPath::kArc, -1.0, "../meshes/head.glb",
+                 former_face_keys({{"anchor_area_m2", 2.5e-5}}), true, 1.0 / 60.0);
   return o;
 }
 
@@ -532,7 +572,8 @@ TEST(FaceOpenMouth, OnTheHeadAnchorsInProportionToAreaHoldTheScalpWithinAMillime
   const OpenMouth& scaled = open_mouth_head_eat();
   EXPECT_GT(scaled.opening_rad, 37.0 * M_PI / 180.0);
   EXPECT_LT(scaled.upper_face_motion_m, 1e-3);
-  const OpenMouth plain = open_mouth(BlendPath::kArc, -1.0, head, json::object(), true);
+  const OpenMouth plain =
+      open_mouth(BlendPath::kArc, -1.0, head, former_face_keys(), true, 1.0 / 60.0);
   EXPECT_GT(plain.upper_face_motion_m, 2e-3);  // the check can fail
 }
 
@@ -548,7 +589,8 @@ TEST(FaceOpenMouth, OnTheHeadAnchorsInProportionToAreaHoldTheScalpWithinAMillime
 const OpenMouth& open_mouth_head_translate() {
   static const OpenMouth o =
       open_mouth(BlendPath::kArc, -1.0, "../meshes/head.glb",
-                 {{"anchor_area_m2", 2.5e-5}, {"submental_frames", "translate"}}, true);
+                 former_face_keys({{"anchor_area_m2", 2.5e-5}, {"submental_frames", "translate"}}),
+                 true, 1.0 / 60.0);
   return o;
 }
 
@@ -576,10 +618,10 @@ TEST(FaceOpenMouth, OnTheHeadTranslatingSubmentalFramesCutTheMandibleLess) {
 TEST(FaceOpenMouth, OnTheHeadBoneContactKeepsTheSkinOutOfTheMandible) {
   const OpenMouth& translate = open_mouth_head_translate();
   const OpenMouth contact = open_mouth(BlendPath::kArc, -1.0, "../meshes/head.glb",
-                                       {{"anchor_area_m2", 2.5e-5},
-                                        {"submental_frames", "translate"},
-                                        {"bone_contact", {{"ks_N_m", 2000}}}},
-                                       true);
+                                       former_face_keys({{"anchor_area_m2", 2.5e-5},
+                                                         {"submental_frames", "translate"},
+                                                         {"bone_contact", {{"ks_N_m", 2000}}}}),
+                                       true, 1.0 / 60.0);
   EXPECT_GT(contact.opening_rad, 37.0 * M_PI / 180.0);
   EXPECT_GT(translate.through_mandible, 30);  // the check can fail
   EXPECT_EQ(contact.through_mandible, 0);
@@ -591,23 +633,45 @@ TEST(FaceOpenMouth, OnTheHeadBoneContactKeepsTheSkinOutOfTheMandible) {
   EXPECT_LT(contact.inverted, translate.inverted + 10);  // not more folds than before
 }
 
-// Issue 15's goals at eat.json's widest opening, on eat.json's own setting (harmonic
-// field with the lips' and the chin's pins and the modiolus, README "Mouth corners"):
-// no edge strained more than 0.6, at most 2 % of the edges more than 0.3, no triangle
+// Issue 15's goals at eat.json's widest opening, on eat.json's own setting (the closed
+// head: harmonic field with the lips' and the chin's pins and the modiolus, README
+// "Mouth corners"; area anchors, translating and neck frames, bone contact, README "The
+// bundled head", eighth pass), and on its former face (face.glb, chew.json's keys): no
+// edge strained more than 0.6, at most 2 % of the edges more than 0.3, no triangle
 // turned over, the face above the eyes within 1 mm, and each corner moving inward
-// (toward the midline) and down. Measured: 0.56, 1.22 %, 0, 0.77 mm; left corner
-// (24.7, -35.0, 80.7) -> (22.1, -53.4, 74.3) mm.
+// (toward the midline) and down. Measured on the head: 0.37, 0.17 %, 0, 0.83 mm; left
+// corner (24.7, -35.0, 80.7) -> (22.1, -48.5, 75.8) mm; on face.glb: 0.56, 1.22 %, 0,
+// 0.77 mm, (22.1, -53.4, 74.3) mm.
 TEST(FaceOpenMouth, AtFullGapeTheMouthCornersStretchLikeSkin) {
-  const OpenMouth& o = open_mouth_eat();
-  EXPECT_GT(o.opening_rad, 37.0 * M_PI / 180.0);
-  EXPECT_LE(o.max_strain, 0.6);
-  EXPECT_LE(o.share_above_30, 0.02);
-  EXPECT_EQ(o.inverted, 0);
-  EXPECT_LT(o.upper_face_motion_m, 1e-3);
-  for (int k = 0; k < 2; ++k) {
-    EXPECT_LT(std::abs(o.corner_W[k].x()), std::abs(o.corner0_W[k].x()) - 1e-3) << "side " << k;
-    EXPECT_LT(o.corner_W[k].y(), o.corner0_W[k].y() - 5e-3) << "side " << k;
+  for (const OpenMouth* p : {&open_mouth_eat(), &open_mouth_face()}) {
+    const OpenMouth& o = *p;
+    EXPECT_GT(o.opening_rad, 37.0 * M_PI / 180.0);
+    EXPECT_LE(o.max_strain, 0.6);
+    EXPECT_LE(o.share_above_30, 0.02);
+    EXPECT_EQ(o.inverted, 0);
+    EXPECT_LT(o.upper_face_motion_m, 1e-3);
+    for (int k = 0; k < 2; ++k) {
+      EXPECT_LT(std::abs(o.corner_W[k].x()), std::abs(o.corner0_W[k].x()) - 1e-3) << "side " << k;
+      EXPECT_LT(o.corner_W[k].y(), o.corner0_W[k].y() - 5e-3) << "side " << k;
+    }
   }
+}
+
+// The neck frames are what removes the head's last folds (README "The bundled head",
+// eighth pass): eat.json without them (the throat's skin carried back with the chin
+// closes up against the side of the neck, held by the skull) turns triangles over at
+// the neck's cut behind the angles of the jaw (measured: 16, rest (+-51, -111, 5) mm),
+// with nothing else of the goals lost.
+TEST(FaceOpenMouth, OnTheHeadWithoutTheNeckFramesTheNecksCutFolds) {
+  const OpenMouth o = open_mouth(
+      BlendPath::kArc, -1.0, "",
+      {{"neck_scale", nullptr}, {"neck_top_m", nullptr}, {"neck_bottom_m", nullptr}}, true);
+  EXPECT_GT(o.opening_rad, 37.0 * M_PI / 180.0);
+  EXPECT_GT(o.inverted, 5);
+  EXPECT_EQ(open_mouth_eat().inverted, 0);
+  bool at_the_cut = false;  // where: the neck's rows above the cut (y < -0.09 m at rest)
+  for (const Vec3& p : o.inverted_at_W) at_the_cut = at_the_cut || p.y() < -0.09;
+  EXPECT_TRUE(at_the_cut);
 }
 
 // The strain checks can fail: the band field (eat.json's former setting) spans the

@@ -43,7 +43,7 @@ json load_json(const std::string& file) {
 // A face scene on the coarse mesh (845 vertices) with a prescribed mandible motion:
 // rotation about the hinge (X through the condyles) by amplitude (1 - cos(2 pi f t)).
 json kinematic_face(double amplitude_rad, double gravity, double duration_s) {
-  json face = load_json(kAssets + "/scenes/eat.json")["skin"]["face"];
+  json face = testing::former_eat_face();  // eat.json's face keys before the head
   face["mesh"] = kAssets + "/meshes/face_coarse.glb";
   return {{"duration_s", duration_s},
           {"fps", 20},
@@ -399,6 +399,7 @@ TEST(FaceScene, ChewingWithTheMouthClosedKeepsTheLipsTogether) {
 // k_t the smallest tangential anchor stiffness of any node, and the saving is real.
 TEST(FaceScene, SleepingSkinStaysWithinItsBoundAndSavesNodeSteps) {
   json j = load_json(kAssets + "/scenes/eat.json");
+  j["skin"]["face"] = testing::former_eat_face();  // the face's keys, not the head's
   j["skin"]["face"]["mesh"] = kAssets + "/meshes/face_coarse.glb";
   for (const char* key : {"skull", "mandible", "upper_teeth", "lower_teeth"}) {
     j["jaw"]["meshes"][key] = kAssets + "/meshes/" + key + ".obj";

@@ -31,8 +31,11 @@ json bundled_scene(const char* name) {
     for (const char* key : {"skull", "mandible", "upper_teeth", "lower_teeth"})
       j["jaw"]["meshes"][key] = (kAssets / "meshes" / (std::string(key) + ".obj")).string();
   }
-  if (j.contains("skin") && j["skin"].contains("face"))
+  if (j.contains("skin") && j["skin"].contains("face")) {
     j["skin"]["face"]["mesh"] = (kAssets / "meshes" / "face_coarse.glb").string();
+    if (j["skin"]["face"].contains("eyes"))  // eat.json's, next to its head
+      j["skin"]["face"]["eyes"] = (kAssets / "meshes" / "eyes.obj").string();
+  }
   return j;
 }
 

@@ -11,6 +11,7 @@
 #include "jawsim/scene/scene.hpp"
 
 #include "cli_support.hpp"
+#include "former_eat_integrator.hpp"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -589,6 +590,7 @@ json without_wall_times(json s) {
 TEST_F(Robustness, TheSameSceneTwiceGivesByteIdenticalResults) {
   json face = load_json(kAssets / "scenes" / "eat.json");
   face["jaw"].erase("meshes");
+  face["skin"]["face"] = jawsim::testing::former_eat_face();  // the face's keys, not the head's
   face["skin"]["face"]["mesh"] = (kAssets / "meshes" / "face_coarse.glb").string();
   face["duration_s"] = 0.5;  // through the start of the opening
   face["output"]["trace"] = true;

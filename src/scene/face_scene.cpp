@@ -131,12 +131,15 @@ void read_bone_contact(const JsonReader& r, const JawGeometry* jaw, FaceSkin& sk
   skin.model.bone_contact =
       make_bone_contact(wedge_pieces(vertices, triangles, BodyId::kMandible, slicing),
                         skin.initial.x_W, ks, reach, smooth);
-  if (skin.model.bone_contact.excluded_at_rest > 0) {
-    warnings.push_back(
-        r.file() + ": " + r.path() + ": " +
-        std::to_string(skin.model.bone_contact.excluded_at_rest) +
-        " (node, piece) pairs have the node inside the piece at rest and are left out "
-        "of the contact (lower margin_m or use more pieces)");
+  // A few pairs are expected: a piece's hull fills concave spots of the bone (beside the
+  // molars, over the ramus; 45 pairs of 3693 tested nodes on head.glb, eat.json's
+  // setting). Warn when they are more than 2 % of the tested nodes, i.e. when the
+  // pieces are too coarse or the margin too wide for the skin.
+  const BoneContact& c = skin.model.bone_contact;
+  if (c.excluded_at_rest > 0.02 * static_cast<double>(c.nodes.size())) {
+    warnings.push_back(r.file() + ": " + r.path() + ": " + std::to_string(c.excluded_at_rest) +
+                       " (node, piece) pairs have the node inside the piece at rest and are "
+                       "left out of the contact (lower margin_m or use more pieces)");
   }
 }
 
