@@ -431,11 +431,13 @@ FaceSkin build_face_skin(const SurfaceMesh& mesh, const FaceSkinParams& p) {
   skin.edge_springs = static_cast<int>(edges.size());
   skin.flap_springs = add_flap_springs(mesh, p, skin);
   skin.seal_springs = add_lip_seal(mesh, edges, p, skin);
-  // At most four anchors per inner point reached (two turning frames, two translating):
-  // reserved, so the 36 000 of the default face are not copied at every regrowth.
+  // At most two anchors per inner point reached on each frame family in use (turning,
+  // translating, neck): reserved, so the 36 000 of the default face are not copied at
+  // every regrowth.
   std::size_t inner_points = 0;
   for (int i = 0; i < n; ++i) inner_points += 1 + adj[i].size();
-  skin.model.anchors.reserve((skin.translate_share.empty() ? 2 : 4) * inner_points);
+  const std::size_t families = skin.translate_share.empty() ? 1 : (skin.neck_share.empty() ? 2 : 3);
+  skin.model.anchors.reserve(2 * families * inner_points);
   for (int i = 0; i < n; ++i) {
     const double scale = anchor_area_scale(skin.model.mass_kg[i], p);
     add_anchor_pair(skin, i, i, p, scale);
