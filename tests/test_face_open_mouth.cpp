@@ -493,16 +493,21 @@ const OpenMouth& open_mouth_band() {
   return o;
 }
 
+// At full gape, no skin triangle through teeth or bone, no node inside a tooth, and the
+// nearest node more than 2 mm from a lower molar.
+void expect_covers_teeth_and_bone_at_full_gape(const OpenMouth& o) {
+  EXPECT_GT(o.opening_rad, 37.0 * M_PI / 180.0);  // full gape
+  EXPECT_EQ(o.through_upper_teeth, 0);
+  EXPECT_EQ(o.through_lower_teeth, 0);
+  EXPECT_EQ(o.through_mandible, 0);
+  EXPECT_EQ(o.through_skull, 0);
+  EXPECT_EQ(o.nodes_in_teeth, 0);
+  EXPECT_GT(o.molar_clearance_m, 2e-3);
+}
+
 TEST(FaceOpenMouth, AtFullGapeTheSkinCoversTeethAndJawExceptThroughTheMouth) {
   for (const OpenMouth* p : {&open_mouth_eat(), &open_mouth_face()}) {
-    const OpenMouth& o = *p;
-    EXPECT_GT(o.opening_rad, 37.0 * M_PI / 180.0);  // full gape
-    EXPECT_EQ(o.through_upper_teeth, 0);
-    EXPECT_EQ(o.through_lower_teeth, 0);
-    EXPECT_EQ(o.through_mandible, 0);
-    EXPECT_EQ(o.through_skull, 0);
-    EXPECT_EQ(o.nodes_in_teeth, 0);
-    EXPECT_GT(o.molar_clearance_m, 2e-3);
+    expect_covers_teeth_and_bone_at_full_gape(*p);
   }
 }
 
@@ -539,13 +544,7 @@ TEST(FaceOpenMouth, TheChordBlendShowsTheJawThroughTheCheeks) {
 // over, the scalp 2.4 mm.)
 TEST(FaceOpenMouth, OnTheHeadAtFullGapeNoSkinTriangleCutsTeethOrBone) {
   const OpenMouth o = open_mouth(BlendPath::kArc, -1.0, "../meshes/head.glb", former_band_keys());
-  EXPECT_GT(o.opening_rad, 37.0 * M_PI / 180.0);
-  EXPECT_EQ(o.through_upper_teeth, 0);
-  EXPECT_EQ(o.through_lower_teeth, 0);
-  EXPECT_EQ(o.through_mandible, 0);
-  EXPECT_EQ(o.through_skull, 0);
-  EXPECT_EQ(o.nodes_in_teeth, 0);
-  EXPECT_GT(o.molar_clearance_m, 2e-3);
+  expect_covers_teeth_and_bone_at_full_gape(o);
 }
 
 // The head's scalp and occiput have cells up to 4 x the face's, so with every anchor at

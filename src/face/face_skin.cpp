@@ -340,32 +340,33 @@ double modiolus_scale(double d, const FaceSkinParams& p) {
   return 1.0 + (p.modiolus_edge_scale - 1.0) * (1.0 - d / p.modiolus_radius_m);
 }
 
+// A smoothstep in the rest height y, per vertex: 0 above top_m, 1 below bottom_m, 3 s^2 -
+// 2 s^3 between (s the fraction of the way down), so the share it gives grows without a
+// kink at either end.
+std::vector<double> height_smoothstep(const SurfaceMesh& mesh, double top_m, double bottom_m) {
+  std::vector<double> share(mesh.vertices_W.size());
+  const double span = top_m - bottom_m;
+  for (std::size_t i = 0; i < share.size(); ++i) {
+    const double s = std::clamp((top_m - mesh.vertices_W[i].y()) / span, 0.0, 1.0);
+    share[i] = s * s * (3.0 - 2.0 * s);
+  }
+  return share;
+}
+
 // The share tau of each inner point's anchors on the translating frames
-// (FaceSkinParams::submental_frames): a smoothstep in the rest height, 0 above
-// translate_top_m, 1 below translate_bottom_m. Empty when the frames all turn.
+// (FaceSkinParams::submental_frames): 0 above translate_top_m, 1 below
+// translate_bottom_m. Empty when the frames all turn.
 std::vector<double> translate_shares(const SurfaceMesh& mesh, const FaceSkinParams& p) {
   if (p.submental_frames != SubmentalFrames::kTranslate) return {};
-  std::vector<double> tau(mesh.vertices_W.size());
-  const double span = p.translate_top_m - p.translate_bottom_m;
-  for (std::size_t i = 0; i < tau.size(); ++i) {
-    const double s = std::clamp((p.translate_top_m - mesh.vertices_W[i].y()) / span, 0.0, 1.0);
-    tau[i] = s * s * (3.0 - 2.0 * s);
-  }
-  return tau;
+  return height_smoothstep(mesh, p.translate_top_m, p.translate_bottom_m);
 }
 
 // The share sigma of each inner point's translating anchors on the neck frames
-// (FaceSkinParams::neck_scale): a smoothstep in the rest height, 0 above neck_top_m, 1
-// below neck_bottom_m. Empty when the frames all turn or the neck frames are off.
+// (FaceSkinParams::neck_scale): 0 above neck_top_m, 1 below neck_bottom_m. Empty when
+// the frames all turn or the neck frames are off.
 std::vector<double> neck_shares(const SurfaceMesh& mesh, const FaceSkinParams& p) {
   if (p.submental_frames != SubmentalFrames::kTranslate || p.neck_scale == Vec3::Ones()) return {};
-  std::vector<double> sigma(mesh.vertices_W.size());
-  const double span = p.neck_top_m - p.neck_bottom_m;
-  for (std::size_t i = 0; i < sigma.size(); ++i) {
-    const double s = std::clamp((p.neck_top_m - mesh.vertices_W[i].y()) / span, 0.0, 1.0);
-    sigma[i] = s * s * (3.0 - 2.0 * s);
-  }
-  return sigma;
+  return height_smoothstep(mesh, p.neck_top_m, p.neck_bottom_m);
 }
 
 // The anchor stiffness factor of a node of mass m (FaceSkinParams::anchor_area_m2):
