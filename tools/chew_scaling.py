@@ -9,29 +9,21 @@ switched to each bundled face, and once without its skin (the rig alone). The sk
 cost is the run's CPU (user + system, children included) minus the rig-only run's; each
 is the least of --repeat runs (the fine face: one), since on a shared VM the load only
 adds time. Prints nodes, the skin's CPU, Newton iterations and factorizations per face,
-and the exponent p of cost ~ nodes^p between each pair of faces.
+and the exponent p of cost ~ nodes^p between each pair of faces. The coarse face's skin
+costs about a third of the rig alone, so its figure, and every exponent from it, moves
+with the load by several hundredths between runs.
 """
 
 import argparse
 import json
 import math
 import os
-import subprocess
 import tempfile
 
-from speed_common import machine_line
+from speed_common import machine_line, run_cpu
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 FACES = ["face_coarse.glb", "face.glb", "face_fine.glb"]
-
-
-def run(jawsim, scene_path, out):
-    p = subprocess.Popen([jawsim, "run", scene_path, "--out", out, "--no-render"],
-                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    _, status, usage = os.wait4(p.pid, 0)
-    if os.waitstatus_to_exitcode(status) != 0:
-        raise SystemExit(f"{scene_path}: exit {os.waitstatus_to_exitcode(status)}")
-    return usage.ru_utime + usage.ru_stime, json.load(open(os.path.join(out, "summary.json")))
 
 
 def least(jawsim, scene, scene_dir, name, repeat, tmp):
@@ -40,7 +32,7 @@ def least(jawsim, scene, scene_dir, name, repeat, tmp):
     path = os.path.join(scene_dir, f".scaling_{name}_tmp.json")
     json.dump(scene, open(path, "w"))
     try:
-        runs = [run(jawsim, path, os.path.join(tmp, f"{name}_{k}")) for k in range(repeat)]
+        runs = [run_cpu(jawsim, path, os.path.join(tmp, f"{name}_{k}")) for k in range(repeat)]
     finally:
         os.remove(path)
     return min(runs, key=lambda r: r[0])
@@ -69,10 +61,13 @@ def main():
         scene["skin"]["face"]["mesh"] = "../meshes/" + face
         cpu, s = least(args.jawsim, scene, scene_dir, face.split(".")[0],
                        1 if "fine" in face else args.repeat, tmp)
-        skin = max(cpu - rig_cpu, 1e-9)
-        rows.append((face, s["nodes"], skin))
+        skin = cpu - rig_cpu
         print(f"| {face} | {s['nodes']} | {skin:.3f} | {s.get('newton_iterations')} "
               f"| {s.get('factorizations')} |", flush=True)
+        if skin > 0:
+            rows.append((face, s["nodes"], skin))
+        else:  # the load's noise exceeds the skin's cost: no exponent from it
+            print(f"{face}: the run took no more CPU than the rig alone; use a larger --repeat")
     for i in range(len(rows)):
         for j in range(i + 1, len(rows)):
             (fa, na, ca), (fb, nb, cb) = rows[i], rows[j]

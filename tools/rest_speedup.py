@@ -24,22 +24,11 @@ import csv
 import json
 import math
 import os
-import subprocess
 import tempfile
 
-from speed_common import machine_line
+from speed_common import machine_line, run_cpu
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-
-
-def run(jawsim, scene, out, trace):
-    cmd = [jawsim, "run", scene, "--out", out, "--no-render"] + (["--trace"] if trace else [])
-    p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    _, status, usage = os.wait4(p.pid, 0)
-    if os.waitstatus_to_exitcode(status) != 0:
-        raise SystemExit(f"{' '.join(cmd)} failed with exit {os.waitstatus_to_exitcode(status)}")
-    summary = json.load(open(os.path.join(out, "summary.json")))
-    return usage.ru_utime + usage.ru_stime, summary
 
 
 def read_trace(path):
@@ -83,11 +72,11 @@ def main():
         try:
             repeat = args.repeat if name in ("load", "newton") else 1
             for k in range(repeat):
-                timed = run(args.jawsim, path, os.path.join(tmp, f"{name}_{k}"), False)
+                timed = run_cpu(args.jawsim, path, os.path.join(tmp, f"{name}_{k}"))
                 if name not in results or timed[0] < results[name][0]:
                     results[name] = timed
             if name in ("newton", "relax"):
-                run(args.jawsim, path, os.path.join(tmp, name), True)  # the trace, compared below
+                run_cpu(args.jawsim, path, os.path.join(tmp, name), ["--trace"])  # compared below
         finally:
             os.remove(path)
     load = results["load"][0]

@@ -103,7 +103,7 @@ constexpr int kSecantPairs = 5;                  // L-BFGS pairs on a factorizat
 constexpr double kSlowStaticRate = 0.5;          // static: slower fresh clamped steps try exact K
 // Static solves keep an old K while it predicts at most this many more iterations. A
 // static iteration costs a solve, a force and an energy evaluation (about 1.5 ms on the
-// default face) and a factorization about 22 ms, so a chord iteration that still
+// default face) and a factorization 13 to 22 ms, so a chord iteration that still
 // contracts is worth keeping for longer than a dynamic step's: the start at rest of
 // chew.json then takes 2 factorizations and 8 iterations instead of 3 and 4.
 constexpr double kMaxPredictedStaticIterations = 8.0;
