@@ -20,6 +20,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -112,6 +113,122 @@ TEST(BoneContact, ForceAndJacobianMatchFiniteDifferences) {
       }
     }
   }
+}
+
+// The soft maximum's bounds (header): delta - r log K <= delta_r <= delta everywhere
+// inside, delta_r = delta to rounding deep in a face region (the other planes' weights
+// below exp(-40)), r log 2 below it on an edge's bisector and r log 3 at a corner's, and
+// delta_r -> delta as r -> 0.
+TEST(BoneContact, RoundedDepthLiesWithinRLogKBelowTheExactDepth) {
+  const ConvexPiece c = box_piece(Vec3(0, 0, 0), Vec3(0.02, 0.02, 0.04), BodyId::kMandible);
+  const double r = 0.001;
+  Vec3 m;
+  Eigen::Matrix3d H;
+  int plane = -1;
+  for (int i = 0; i < 200; ++i) {
+    const Vec3 p = Vec3(0.01, 0.01, 0.02) + 0.0099 * Vec3::Random().cwiseProduct(Vec3(1, 1, 2));
+    const double delta = c.depth(p, plane), delta_r = c.rounded_depth(p, r, m, H);
+    EXPECT_LE(delta_r, delta) << p.transpose();
+    EXPECT_GE(delta_r, delta - r * std::log(6.0)) << p.transpose();
+    EXPECT_LE(m.norm(), 1.0 + 1e-12);
+  }
+  // With r = 0.1 mm, planes 4 mm or more beyond the nearest weigh under exp(-40) and
+  // are left out: deep in the face region of y = 0.02 the depth is exact, on the edge
+  // x = y = 0.02 (2 mm from both, 18 from the rest) it is r log 2 less, at the corner
+  // with z = 0.04 r log 3.
+  const double r0 = 1e-4;
+  EXPECT_NEAR(c.rounded_depth(Vec3(0.01, 0.0195, 0.02), r0, m, H), 0.0005, 1e-15);
+  EXPECT_EQ(m, Vec3::UnitY());
+  EXPECT_NEAR(c.rounded_depth(Vec3(0.018, 0.018, 0.02), r0, m, H), 0.002 - r0 * std::log(2.0),
+              1e-15);
+  EXPECT_NEAR((m - Vec3(0.5, 0.5, 0)).norm(), 0.0, 1e-15);  // the mean of the two normals
+  EXPECT_NEAR(c.rounded_depth(Vec3(0.018, 0.018, 0.038), r0, m, H), 0.002 - r0 * std::log(3.0),
+              1e-15);
+  const Vec3 p(0.017, 0.0185, 0.02);  // 3 and 1.5 mm below two faces
+  double previous_gap = 1.0;
+  for (double rr : {1e-3, 3e-4, 1e-4}) {
+    const double gap = c.depth(p, plane) - c.rounded_depth(p, rr, m, H);
+    EXPECT_GT(gap, 0.0);
+    EXPECT_LT(gap, 0.5 * previous_gap);
+    previous_gap = gap;
+  }
+  EXPECT_EQ(c.rounded_depth(p, 0.0, m, H), c.depth(p, plane));
+  EXPECT_EQ(m, Vec3::UnitY());
+}
+
+// With rounding the force is the energy's gradient and the stiffness block is the
+// positive part of the force's Jacobian (its negative eigenvalues, from sliding round an
+// edge, set to 0), both against central differences at nodes near an edge and a corner
+// of a piece on a turned body. And the force's direction turns continuously along a
+// path across the edge, where the exact nearest plane flips it by 90 degrees.
+TEST(BoneContact, RoundedContactForceIsTheEnergyGradientAndTurnsContinuously) {
+  const AllBodyKinematics bodies = moved_mandible();
+  const ConvexPiece c =
+      box_piece(Vec3(-0.01, -0.01, -0.01), Vec3(0.02, 0.01, 0.03), BodyId::kMandible);
+  const Iso3& X = bodies[static_cast<int>(BodyId::kMandible)].X_WB;
+  const std::vector<Vec3> inside_B = {Vec3(0.0185, 0.0082, 0.01), Vec3(0.0175, 0.0075, 0.0275),
+                                      Vec3(0.005, 0.007, 0.01)};
+  Eigen::VectorXd x0(9);
+  for (int i = 0; i < 3; ++i) x0.segment<3>(3 * i) = X * inside_B[i];
+  const BoneContact contact =
+      make_bone_contact({c}, Eigen::VectorXd::Constant(9, 1.0), 1500.0, 10.0, 0.0005, 0.001);
+  ASSERT_EQ(contact.nodes.size(), 3u);
+  int clamped = 0;
+  for (int i = 0; i < 3; ++i) {
+    Eigen::VectorXd f = Eigen::VectorXd::Zero(9);
+    add_bone_contact_force(contact, bodies, i, x0.data(), f.data());
+    ASSERT_GT(f.segment<3>(3 * i).norm(), 0.1) << "node " << i << " is pushed";
+    Eigen::Matrix3d K;
+    ASSERT_TRUE(bone_contact_stiffness(contact, bodies, i, x0.data(), K));
+    Eigen::Matrix3d J;  // -df/dx by central differences
+    const double h = 1e-7;
+    for (int d = 0; d < 3; ++d) {
+      Eigen::VectorXd xp = x0, xm = x0;
+      xp[3 * i + d] += h;
+      xm[3 * i + d] -= h;
+      const double dE = (bone_contact_energy(contact, bodies, xp.data()) -
+                         bone_contact_energy(contact, bodies, xm.data())) /
+                        (2 * h);
+      EXPECT_NEAR(f[3 * i + d], -dE, 1e-6 * f.segment<3>(3 * i).norm()) << i << "," << d;
+      Eigen::VectorXd fp = Eigen::VectorXd::Zero(9), fm = Eigen::VectorXd::Zero(9);
+      add_bone_contact_force(contact, bodies, i, xp.data(), fp.data());
+      add_bone_contact_force(contact, bodies, i, xm.data(), fm.data());
+      J.col(d) = -(fp - fm).segment<3>(3 * i) / (2 * h);
+    }
+    EXPECT_LT((J - J.transpose()).norm(), 1e-5 * J.norm()) << "a Hessian is symmetric";
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(0.5 * (J + J.transpose()));
+    if (eig.eigenvalues().minCoeff() < 0.0) ++clamped;
+    const Eigen::Matrix3d J_plus = eig.eigenvectors() *
+                                   eig.eigenvalues().cwiseMax(0.0).asDiagonal() *
+                                   eig.eigenvectors().transpose();
+    EXPECT_LT((K - J_plus).norm(), 1e-5 * J.norm()) << "node " << i << "\n" << K << "\n" << J;
+  }
+  EXPECT_GE(clamped, 1) << "the edge's and corner's nodes exercise the projection";
+  // Along the bisector's normal through the edge x = 0.02, y = 0.01 (1.5 mm deep), in
+  // 0.02 mm steps: the force's direction turns by at most 3 degrees a step when rounded,
+  // and by 90 degrees in one step when not.
+  const BoneContact sharp =
+      make_bone_contact({c}, Eigen::VectorXd::Constant(3, 1.0), 1500.0, 10.0, 0.0005, 0.0);
+  const BoneContact one =
+      make_bone_contact({c}, Eigen::VectorXd::Constant(3, 1.0), 1500.0, 10.0, 0.0005, 0.001);
+  auto largest_turn = [&](const BoneContact& k) {
+    double turn = 0.0;
+    Vec3 before = Vec3::Zero();
+    for (int s = -25; s <= 25; ++s) {
+      const Vec3 p_B = Vec3(0.02, 0.01, 0.01) - 0.0015 * Vec3(1, 1, 0).normalized() +
+                       0.00002 * s * Vec3(1, -1, 0).normalized();
+      const Vec3 x = X * p_B;
+      Vec3 f = Vec3::Zero();
+      add_bone_contact_force(k, bodies, 0, x.data(), f.data());
+      EXPECT_GT(f.norm(), 0.0) << "inside all along";
+      if (s > -25)
+        turn = std::max(turn, std::acos(std::clamp(before.dot(f.normalized()), -1.0, 1.0)));
+      before = f.normalized();
+    }
+    return turn * 180.0 / M_PI;
+  };
+  EXPECT_NEAR(largest_turn(sharp), 90.0, 1e-6);
+  EXPECT_LT(largest_turn(one), 3.0);
 }
 
 // One node of mass m under gravity on the top face of a bone box: it comes to rest where
@@ -249,6 +366,7 @@ TEST(BoneContact, BadKeysAreRefusedWithTheirKey) {
       {{{"ks_N_m", -5}}, "s.json: skin.face.bone_contact.ks_N_m: must be > 0, got -5"},
       {{{"ks_N_m", 0}}, "s.json: skin.face.bone_contact.ks_N_m: must be > 0, got 0"},
       {{{"smooth_m", -1e-4}}, "s.json: skin.face.bone_contact.smooth_m: must be >= 0, got -0.0001"},
+      {{{"round_m", -1e-4}}, "s.json: skin.face.bone_contact.round_m: must be >= 0, got -0.0001"},
       {{{"margin_m", -0.001}}, "s.json: skin.face.bone_contact.margin_m: must be >= 0, got -0.001"},
       {{{"reach_m", -1}}, "s.json: skin.face.bone_contact.reach_m: must be >= 0, got -1"},
       {{{"pieces", 0}}, "s.json: skin.face.bone_contact.pieces: must be in [1, 256], got 0"},
@@ -256,7 +374,7 @@ TEST(BoneContact, BadKeysAreRefusedWithTheirKey) {
        "s.json: skin.face.bone_contact.directions: must be in [6, 4096], got 3"},
       {{{"stiffness", 3}},
        "s.json: skin.face.bone_contact.stiffness: unknown key (expected one of: ks_N_m, "
-       "smooth_m, margin_m, reach_m, pieces, bands, directions)"},
+       "smooth_m, round_m, margin_m, reach_m, pieces, bands, directions)"},
   };
   for (const auto& [keys, message] : cases) {
     try {

@@ -1,5 +1,7 @@
 #include "jawsim/lattice/bone_contact.hpp"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -19,15 +21,47 @@ double ConvexPiece::depth(const Vec3& p_B, int& plane) const {
   return -worst;
 }
 
+double ConvexPiece::rounded_depth(const Vec3& p_B, double round_m, Vec3& m_B,
+                                  Eigen::Matrix3d& H_B) const {
+  int k_star = -1;
+  const double delta = depth(p_B, k_star);
+  if (delta <= 0.0) return delta;  // delta_r <= delta: no contact either way
+  if (round_m <= 0.0) {
+    m_B = n_B[k_star];
+    H_B.setZero();
+    return delta;
+  }
+  // Soft maximum about the exact one, g = -delta: log sum_k exp(s_k / r) =
+  // g / r + log sum_k exp((s_k - g) / r), each term in (0, 1]. Planes more than 40 r
+  // below the maximum add under exp(-40) = 4e-18 and are skipped.
+  const double g = -delta, cutoff = g - 40.0 * round_m;
+  double sum_w = 0.0;
+  Vec3 sum_wn = Vec3::Zero();
+  Eigen::Matrix3d sum_wnn = Eigen::Matrix3d::Zero();
+  for (std::size_t k = 0; k < n_B.size(); ++k) {
+    const double s = n_B[k].dot(p_B) - d_m[k];
+    if (s < cutoff) continue;
+    const double w = std::exp((s - g) / round_m);
+    sum_w += w;
+    sum_wn += w * n_B[k];
+    sum_wnn.noalias() += w * n_B[k] * n_B[k].transpose();
+  }
+  const double delta_r = -(g + round_m * std::log(sum_w));
+  if (delta_r <= 0.0) return delta_r;
+  m_B = sum_wn / sum_w;
+  H_B = (sum_wnn / sum_w - m_B * m_B.transpose()) / round_m;
+  return delta_r;
+}
+
 bool ConvexPiece::operator==(const ConvexPiece& o) const {
   return body == o.body && n_B == o.n_B && d_m == o.d_m && box_min_B == o.box_min_B &&
          box_max_B == o.box_max_B;
 }
 
 bool BoneContact::operator==(const BoneContact& o) const {
-  return ks_N_m == o.ks_N_m && smooth_m == o.smooth_m && pieces == o.pieces && nodes == o.nodes &&
-         piece_start == o.piece_start && piece_index == o.piece_index &&
-         excluded_at_rest == o.excluded_at_rest;
+  return ks_N_m == o.ks_N_m && smooth_m == o.smooth_m && round_m == o.round_m &&
+         pieces == o.pieces && nodes == o.nodes && piece_start == o.piece_start &&
+         piece_index == o.piece_index && excluded_at_rest == o.excluded_at_rest;
 }
 
 // The penalty's profile in the depth delta > 0, with s = smooth_m (header):
@@ -49,6 +83,17 @@ double BoneContact::stiffness(double delta) const {
 
 namespace {
 
+// The nearest positive semi-definite matrix to the symmetric A (Frobenius norm): its
+// negative eigenvalues set to 0. A with no negative eigenvalue comes back as it is.
+Eigen::Matrix3d positive_part(const Eigen::Matrix3d& A) {
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+  eig.computeDirect(A);
+  const Vec3 lambda = eig.eigenvalues();
+  if (lambda.minCoeff() >= 0.0) return A;
+  const Eigen::Matrix3d& V = eig.eigenvectors();
+  return V * lambda.cwiseMax(0.0).asDiagonal() * V.transpose();
+}
+
 // Squared distance from p to the box [lo, hi] (0 inside).
 double box_distance2(const Vec3& p, const Vec3& lo, const Vec3& hi) {
   return (p.cwiseMax(lo).cwiseMin(hi) - p).squaredNorm();
@@ -58,20 +103,23 @@ bool in_box(const Vec3& p, const ConvexPiece& c) {
   return (p.array() > c.box_min_B.array()).all() && (p.array() < c.box_max_B.array()).all();
 }
 
-// Calls f(delta, n_W) for every piece node i is inside, its position x_W.
+// Calls f(delta, n_W, H_W) for every piece node i is inside, at its position x_W: the
+// rounded depth, the outward direction R m_B and R H_B R^T (header).
 template <class F>
 void for_each_contact(const BoneContact& contact, const AllBodyKinematics& bodies, int i,
                       const double* x, F&& f) {
   if (contact.piece_start.empty()) return;
   const Eigen::Map<const Vec3> x_W(x + 3 * i);
+  Vec3 m_B;
+  Eigen::Matrix3d H_B;
   for (int e = contact.piece_start[i]; e < contact.piece_start[i + 1]; ++e) {
     const ConvexPiece& piece = contact.pieces[contact.piece_index[e]];
     const BodyKinematics& b = bodies[static_cast<int>(piece.body)];
-    const Vec3 p_B = b.X_WB.linear().transpose() * (x_W - b.X_WB.translation());
+    const Eigen::Matrix3d& R_WB = b.X_WB.linear();
+    const Vec3 p_B = R_WB.transpose() * (x_W - b.X_WB.translation());
     if (!in_box(p_B, piece)) continue;  // the box contains the piece: outside it, no contact
-    int k = -1;
-    const double delta = piece.depth(p_B, k);
-    if (delta > 0.0) f(delta, Vec3(b.X_WB.linear() * piece.n_B[k]));
+    const double delta = piece.rounded_depth(p_B, contact.round_m, m_B, H_B);
+    if (delta > 0.0) f(delta, Vec3(R_WB * m_B), Eigen::Matrix3d(R_WB * H_B * R_WB.transpose()));
   }
 }
 
@@ -80,17 +128,19 @@ template <class F>
 void for_each_node_contact(const BoneContact& contact, const AllBodyKinematics& bodies,
                            const double* x, F&& f) {
   for (int i : contact.nodes) {
-    for_each_contact(contact, bodies, i, x, [&](double delta, const Vec3&) { f(delta); });
+    for_each_contact(contact, bodies, i, x,
+                     [&](double delta, const Vec3&, const Eigen::Matrix3d&) { f(delta); });
   }
 }
 
 }  // namespace
 
 BoneContact make_bone_contact(std::vector<ConvexPiece> pieces, const Eigen::VectorXd& x0,
-                              double ks_N_m, double reach_m, double smooth_m) {
+                              double ks_N_m, double reach_m, double smooth_m, double round_m) {
   BoneContact c;
   c.ks_N_m = ks_N_m;
   c.smooth_m = smooth_m;
+  c.round_m = round_m;
   c.pieces = std::move(pieces);
   const int n = static_cast<int>(x0.size() / 3);
   c.piece_start.assign(n + 1, 0);
@@ -100,8 +150,9 @@ BoneContact make_bone_contact(std::vector<ConvexPiece> pieces, const Eigen::Vect
     for (std::size_t k = 0; k < c.pieces.size(); ++k) {
       const ConvexPiece& piece = c.pieces[k];
       if (box_distance2(p, piece.box_min_B, piece.box_max_B) > reach_m * reach_m) continue;
-      int plane = -1;
-      if (piece.depth(p, plane) > 0.0) {
+      Vec3 m_B;  // inside as the force sees it: the rounded depth (below the exact one)
+      Eigen::Matrix3d H_B;
+      if (piece.rounded_depth(p, round_m, m_B, H_B) > 0.0) {
         ++c.excluded_at_rest;
         continue;
       }
@@ -117,10 +168,11 @@ BoneContact make_bone_contact(std::vector<ConvexPiece> pieces, const Eigen::Vect
 
 void add_bone_contact_force(const BoneContact& contact, const AllBodyKinematics& bodies, int i,
                             const double* x, double* f) {
-  for_each_contact(contact, bodies, i, x, [&](double delta, const Vec3& n_W) {
-    const double magnitude = contact.force(delta);
-    for (int d = 0; d < 3; ++d) f[3 * i + d] += magnitude * n_W[d];
-  });
+  for_each_contact(contact, bodies, i, x,
+                   [&](double delta, const Vec3& n_W, const Eigen::Matrix3d&) {
+                     const double magnitude = contact.force(delta);
+                     for (int d = 0; d < 3; ++d) f[3 * i + d] += magnitude * n_W[d];
+                   });
 }
 
 void add_bone_contact_forces(const BoneContact& contact, const AllBodyKinematics& bodies,
@@ -131,11 +183,16 @@ void add_bone_contact_forces(const BoneContact& contact, const AllBodyKinematics
 bool bone_contact_stiffness(const BoneContact& contact, const AllBodyKinematics& bodies, int i,
                             const double* x, Eigen::Matrix3d& K) {
   bool active = false;
-  for_each_contact(contact, bodies, i, x, [&](double delta, const Vec3& n_W) {
-    if (!active) K.setZero();
-    K.noalias() += contact.stiffness(delta) * n_W * n_W.transpose();
-    active = true;
-  });
+  for_each_contact(contact, bodies, i, x,
+                   [&](double delta, const Vec3& n_W, const Eigen::Matrix3d& H_W) {
+                     if (!active) K.setZero();
+                     const Eigen::Matrix3d block = contact.stiffness(delta) * n_W * n_W.transpose();
+                     if (contact.round_m > 0.0)  // with H_W = 0 the block is already PSD
+                       K.noalias() += positive_part(block - contact.force(delta) * H_W);
+                     else
+                       K.noalias() += block;
+                     active = true;
+                   });
   return active;
 }
 

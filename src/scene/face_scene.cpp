@@ -108,12 +108,14 @@ FaceSkinParams read_params(const JsonReader& r, const Vec3& gravity) {
 // mesh cut into wedges along the arch (convex_pieces.hpp). Off unless the key is given.
 void read_bone_contact(const JsonReader& r, const JawGeometry* jaw, FaceSkin& skin,
                        std::vector<std::string>& warnings) {
-  r.expect_object({"ks_N_m", "smooth_m", "margin_m", "reach_m", "pieces", "bands", "directions"});
+  r.expect_object(
+      {"ks_N_m", "smooth_m", "round_m", "margin_m", "reach_m", "pieces", "bands", "directions"});
   if (!jaw || jaw->mandible.empty())
     r.fail("needs a 'jaw' with a mandible mesh: the skin contacts that bone");
   const double ks = r.number("ks_N_m", kDefaultBoneContactKs, Range::kPositive);
   const double reach = r.number("reach_m", 0.05, Range::kNonNegative);
   const double smooth = r.number("smooth_m", 0.002, Range::kNonNegative);
+  const double round = r.number("round_m", kDefaultBoneContactRound_m, Range::kNonNegative);
   WedgeSlicing slicing;
   slicing.margin_m = r.number("margin_m", 0.002, Range::kNonNegative);
   slicing.pieces = r.integer("pieces", slicing.pieces, 1, 256);
@@ -130,7 +132,7 @@ void read_bone_contact(const JsonReader& r, const JawGeometry* jaw, FaceSkin& sk
   // which the rig's meshes are given.
   skin.model.bone_contact =
       make_bone_contact(wedge_pieces(vertices, triangles, BodyId::kMandible, slicing),
-                        skin.initial.x_W, ks, reach, smooth);
+                        skin.initial.x_W, ks, reach, smooth, round);
   // A few pairs are expected: a piece's hull fills concave spots of the bone (beside the
   // molars, over the ramus; 45 pairs of 3693 tested nodes on head.glb, eat.json's
   // setting). Warn when they are more than 2 % of the tested nodes, i.e. when the

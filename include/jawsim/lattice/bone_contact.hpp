@@ -35,6 +35,30 @@
 /// as on everything else. A node resting on bone under a load L sinks to
 /// delta = L / k_c + s / 2 (for L >= k_c s / 2).
 ///
+/// Rounded edges. The nearest plane k* jumps where a node crosses from one face region
+/// to the next (a k-DOP's neighbouring normals are about 18 deg apart), and with it the
+/// force's direction: the force is continuous in magnitude but not in direction, and
+/// Newton's iteration stalls on such kinks (measured on the head: 93 factorizations in
+/// chew.json's 96 steps against 30 without contact; rest mode left 4 of eat.json's 91
+/// frames unconverged). With a rounding length r > 0 the max over the planes is replaced
+/// by its log-sum-exp (a soft maximum),
+///   delta_r(p) = -r log sum_k exp(s_k / r),   s_k = n_k . p_B - d_k,
+/// which is smooth (C-infinity), lies below the exact depth by at most r log K (r log 2
+/// on an edge, r log 3 at a corner, nothing inside a face region farther than a few r
+/// from its edges), and tends to delta as r -> 0: the piece's edges and corners are
+/// rounded over about r. Its gradient is d delta_r / dp_B = -m_B with m_B = sum_k w_k n_k,
+/// w = softmax(s / r) (|m_B| <= 1, turning continuously from one face's normal to the
+/// next's), and its Hessian -H_B with H_B = (sum_k w_k n_k n_k^T - m_B m_B^T) / r,
+/// positive semi-definite (a covariance of the normals). Then
+///   f = F(delta_r) n_W,  n_W = R_WB m_B,
+///   -df/dx = F'(delta_r) n_W n_W^T - F(delta_r) R_WB H_B R_WB^T,
+/// the energy's exact Hessian. Its second term is negative semi-definite: sliding round
+/// a convex corner lowers the depth. Newton needs a positive semi-definite block, so the
+/// 3x3 is projected onto the positive semi-definite cone (its negative eigenvalues set to
+/// 0; the projected-Newton rule of Teran et al., SCA 2005): exact wherever the block is
+/// already positive semi-definite, the nearest such matrix elsewhere. r = 0 gives the
+/// exact nearest plane (the formulas above with one weight at 1 and H_B = 0).
+///
 /// Cost. Only nodes that can reach the bone are tested (decided once, from the rest
 /// state: within reach_m of a piece's box), and per node and piece a box reject in B
 /// comes first. Every piece has the six axis directions among its planes, so the box
@@ -58,6 +82,12 @@ struct ConvexPiece {
 
   /// delta above (> 0 inside, m) and the plane k* that gives it.
   double depth(const Vec3& p_B, int& plane) const;
+  /// delta_r above for rounding length round_m >= 0 (m; 0: the exact depth), with m_B,
+  /// the unit-or-shorter outward direction -d delta_r / dp_B, and H_B (-d^2 delta_r / dp_B^2,
+  /// positive semi-definite; 0 when round_m = 0). Evaluates the soft maximum only where
+  /// the exact depth is positive (delta_r <= delta), and returns that (<= 0) otherwise
+  /// with m_B and H_B untouched.
+  double rounded_depth(const Vec3& p_B, double round_m, Vec3& m_B, Eigen::Matrix3d& H_B) const;
   bool operator==(const ConvexPiece& o) const;
 };
 
@@ -66,6 +96,7 @@ struct ConvexPiece {
 struct BoneContact {
   double ks_N_m = 0.0;    ///< k_c, N/m, > 0 when on
   double smooth_m = 0.0;  ///< s: depth over which the stiffness rises to k_c, m, >= 0
+  double round_m = 0.0;   ///< r: length over which the pieces' edges are rounded, m, >= 0
   std::vector<ConvexPiece> pieces;
   /// The nodes that can reach some piece, ascending.
   std::vector<int> nodes;
@@ -86,10 +117,12 @@ struct BoneContact {
 
 /// The contact of `pieces` with the nodes at rest positions x0 (3n, world = body frames
 /// at t = 0): node i is tested against piece p when it lies within reach_m of p's box
-/// and not inside p (those pairs are counted in excluded_at_rest).
-/// ks_N_m > 0, reach_m >= 0, smooth_m >= 0.
+/// and not inside p, i.e. where its rounded depth is not positive (those pairs are
+/// counted in excluded_at_rest).
+/// ks_N_m > 0, reach_m >= 0, smooth_m >= 0, round_m >= 0.
 BoneContact make_bone_contact(std::vector<ConvexPiece> pieces, const Eigen::VectorXd& x0,
-                              double ks_N_m, double reach_m, double smooth_m = 0.0);
+                              double ks_N_m, double reach_m, double smooth_m = 0.0,
+                              double round_m = 0.0);
 
 /// Adds the contact force on node i (x: 3n positions, f: 3n forces) from every piece
 /// it is tested against. No allocation.
@@ -98,7 +131,8 @@ void add_bone_contact_force(const BoneContact& contact, const AllBodyKinematics&
 /// The same for every tested node.
 void add_bone_contact_forces(const BoneContact& contact, const AllBodyKinematics& bodies,
                              const double* x, double* f);
-/// -df/dx of node i's contact force: sum of F'(delta) n_W n_W^T over its active contacts.
+/// -df/dx of node i's contact force: over its active contacts, the sum of the blocks
+/// above (F'(delta) n_W n_W^T when round_m = 0), each projected positive semi-definite.
 /// Returns false (K untouched) when none is active.
 bool bone_contact_stiffness(const BoneContact& contact, const AllBodyKinematics& bodies, int i,
                             const double* x, Eigen::Matrix3d& K);
