@@ -294,7 +294,8 @@ void measure_skin(const FaceSkin& face, const SkinState& s, const Iso3& X_WM, Op
 // corner_radius_m < 0: the scene's own value; mesh empty: the scene's face mesh, else a
 // path relative to the scene file.
 // eat.json's face before it became the closed head (issue 15, eighth pass): face.glb
-// with the harmonic field (README "Mouth corners"), the keys chew.json still uses. A
+// with the harmonic field (README "Mouth corners"), the keys chew.json used until it too
+// moved to the head (head_coarse.glb). A
 // null erases a key of eat.json's.
 json former_face_keys() {
   return {
@@ -477,7 +478,7 @@ const OpenMouth& open_mouth_eat() {
   return o;
 }
 
-// eat.json's face before the head (face.glb, the keys chew.json still uses), on
+// eat.json's face before the head (face.glb, chew.json's former keys), on
 // eat.json's integrator at the 1/30 s it had then. Measured: nothing through teeth or bone, nearest
 // node 13.9 mm from a lower molar.
 const OpenMouth& open_mouth_face() {
@@ -635,7 +636,7 @@ TEST(FaceOpenMouth, OnTheHeadBoneContactKeepsTheSkinOutOfTheMandible) {
 // Issue 15's goals at eat.json's widest opening, on eat.json's own setting (the closed
 // head: harmonic field with the lips' and the chin's pins and the modiolus, README
 // "Mouth corners"; area anchors, translating and neck frames, bone contact, README "The
-// bundled head", eighth pass), and on its former face (face.glb, chew.json's keys): no
+// bundled head", eighth pass), and on its former face (face.glb, chew.json's former keys): no
 // edge strained more than 0.6, at most 2 % of the edges more than 0.3, no triangle
 // turned over, the face above the eyes within 1 mm, and each corner moving inward
 // (toward the midline) and down. Measured on the head: 0.37, 0.17 %, 0, 0.83 mm; left
@@ -700,7 +701,7 @@ TEST(FaceOpenMouth, WithoutTheChinPinTheLowerLipFolds) {
 }
 
 // chew.json as it is (eat.json's harmonic face keys and the lip seal, on its own
-// integrator) on the default face: the largest distance between sealed lip vertices
+// integrator) on its coarse head: the largest distance between sealed lip vertices
 // over the whole run, and the largest opening.
 std::pair<double, double> chew_lip_gap(double lip_seal_ks, double duration_s = -1.0) {
   const std::string chew = kAssets + "/scenes/chew.json";
@@ -732,7 +733,9 @@ std::pair<double, double> chew_lip_gap(double lip_seal_ks, double duration_s = -
 }
 
 // Issue 15: the lips still meet while chewing (gap under 1 mm) with the harmonic field.
-// Measured: 11.1 deg of opening, largest lip gap 0.74 mm.
+// Measured: 11.1 deg of opening, largest lip gap 0.81 mm (on face.glb with its former
+// keys 0.74 mm; on head_coarse.glb with those keys 1.12 mm, the lower lip's weight 0.6
+// against eat.json's 0.4).
 TEST(FaceOpenMouth, InChewJsonTheLipsMeet) {
   const auto [gap, opening] = chew_lip_gap(150.0);
   EXPECT_GT(opening, 8.0 * M_PI / 180.0);

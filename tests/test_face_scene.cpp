@@ -18,6 +18,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 
@@ -370,11 +371,15 @@ TEST(FaceScene, TheGapIsSpannedSmoothlyFromLowerToUpperFace) {
   EXPECT_GT(bins.rbegin()->second.first / bins.rbegin()->second.second, 0.75);
 }
 
-// chew.json on the coarse face: the lip seal keeps the lips together while the teeth
+// chew.json (on the coarse head): the lip seal keeps the lips together while the teeth
 // part by up to ~11 degrees of opening.
 TEST(FaceScene, ChewingWithTheMouthClosedKeepsTheLipsTogether) {
   json j = load_json(kAssets + "/scenes/chew.json");
-  j["skin"]["face"]["mesh"] = kAssets + "/meshes/face_coarse.glb";
+  for (const char* key : {"mesh", "eyes"}) {  // the scene is parsed from another folder
+    j["skin"]["face"][key] =
+        kAssets + "/meshes/" +
+        std::filesystem::path(j["skin"]["face"][key].get<std::string>()).filename().string();
+  }
   for (const char* key : {"skull", "mandible", "upper_teeth", "lower_teeth"}) {
     j["jaw"]["meshes"][key] = kAssets + "/meshes/" + key + ".obj";
   }

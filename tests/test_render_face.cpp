@@ -169,13 +169,15 @@ TEST(FaceRender, RejectsAStateOfTheWrongSize) {
   EXPECT_THROW(r.render(Eigen::VectorXd::Zero(9), Iso3::Identity()), std::invalid_argument);
 }
 
-// The closed head (head.obj) as a two-layer skin at rest.
+// A bundled closed head (head.obj, head_coarse.obj) as a two-layer skin at rest.
+FaceSkin load_head_skin(const char* file) {
+  FaceMeshSource src;
+  src.mesh_file = kMeshes / file;
+  return build_face_skin(load_face_mesh(src, "test", "head"), FaceSkinParams{});
+}
+
 const FaceSkin& head_skin() {
-  static const FaceSkin skin = [] {
-    FaceMeshSource src;
-    src.mesh_file = kMeshes / "head.obj";
-    return build_face_skin(load_face_mesh(src, "test", "head"), FaceSkinParams{});
-  }();
+  static const FaceSkin skin = load_head_skin("head.obj");
   return skin;
 }
 
@@ -207,6 +209,14 @@ long visible_bone_pixels(const FaceSkin& skin, FaceView view) {
 TEST(FaceRender, OnTheClosedHeadNoBonePixelShowsFromTheFrontOrThreeQuarter) {
   EXPECT_EQ(visible_bone_pixels(head_skin(), FaceView::kFront), 0);
   EXPECT_EQ(visible_bone_pixels(head_skin(), FaceView::kThreeQuarter), 0);
+}
+
+// The bare jawsim's head: chew.json runs on head_coarse.glb, and its figure shows the
+// front and three-quarter views; its coarser cells must not let bone through either.
+TEST(FaceRender, OnTheCoarseClosedHeadNoBonePixelShowsFromTheFrontOrThreeQuarter) {
+  const FaceSkin coarse = load_head_skin("head_coarse.obj");
+  EXPECT_EQ(visible_bone_pixels(coarse, FaceView::kFront), 0);
+  EXPECT_EQ(visible_bone_pixels(coarse, FaceView::kThreeQuarter), 0);
 }
 
 // The same check can fail: the open face sheet (face.obj) ends at the hairline and the

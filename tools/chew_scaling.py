@@ -1,11 +1,13 @@
 #!/usr/bin/env python3
-"""How chew.json's skin cost grows with the mesh: coarse, default and fine face.
+"""How chew.json's skin cost grows with the mesh: coarse, default and fine head (or face).
 
     python3 tools/chew_scaling.py [--jawsim build/bin/jawsim] [--scene assets/scenes/chew.json]
-                                  [--repeat 3]
+                                  [--repeat 3] [--meshes head_coarse.glb,head.glb,head_fine.glb]
 
 Runs the scene (its own method and step, no render, one thread) with skin.face.mesh
-switched to each bundled face, and once without its skin (the rig alone). The skin's
+switched to each of --meshes (assets/meshes; default the closed heads chew.json's own
+mesh is one of; `--meshes face_coarse.glb,face.glb,face_fine.glb` for the open face
+sheets chew.json used until session 11), and once without its skin (the rig alone). The skin's
 cost is the run's CPU (user + system, children included) minus the rig-only run's; each
 is the least of --repeat runs (the fine face: one), since on a shared VM the load only
 adds time. Prints nodes, the skin's CPU, Newton iterations and factorizations per face,
@@ -23,7 +25,7 @@ import tempfile
 from speed_common import machine_line, run_cpu
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-FACES = ["face_coarse.glb", "face.glb", "face_fine.glb"]
+HEADS = "head_coarse.glb,head.glb,head_fine.glb"
 
 
 def least(jawsim, scene, scene_dir, name, repeat, tmp):
@@ -43,6 +45,7 @@ def main():
     ap.add_argument("--jawsim", default=os.path.join(ROOT, "build", "bin", "jawsim"))
     ap.add_argument("--scene", default=os.path.join(ROOT, "assets", "scenes", "chew.json"))
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--meshes", default=HEADS, help="comma-separated, coarse to fine")
     args = ap.parse_args()
     scene_dir = os.path.dirname(os.path.abspath(args.scene))
     print(machine_line())
@@ -56,7 +59,8 @@ def main():
     print("| face | nodes | skin CPU (s) | Newton iterations | factorizations |")
     print("| --- | ---: | ---: | ---: | ---: |")
     rows = []
-    for face in FACES:
+    faces = args.meshes.split(",")
+    for face in faces:
         scene = json.loads(json.dumps(base))
         scene["skin"]["face"]["mesh"] = "../meshes/" + face
         cpu, s = least(args.jawsim, scene, scene_dir, face.split(".")[0],
