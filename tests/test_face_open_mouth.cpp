@@ -702,53 +702,80 @@ TEST(FaceOpenMouth, WithoutTheChinPinTheLowerLipFolds) {
 
 // chew.json as it is (eat.json's harmonic face keys and the lip seal, on its own
 // integrator) on its coarse head: the largest distance between sealed lip vertices
-// over the whole run, and the largest opening.
-std::pair<double, double> chew_lip_gap(double lip_seal_ks, double duration_s = -1.0) {
+// over the whole run, the largest opening, and the most skin triangles through the
+// mandible, the teeth or the skull in any frame. face_keys as open_mouth's (null: erased).
+struct ChewRun {
+  double gap_m = 0.0, opening_rad = 0.0;
+  int through_bone_or_teeth = 0;
+};
+
+ChewRun run_chew(double lip_seal_ks, double duration_s = -1.0,
+                 const json& face_keys = json::object()) {
   const std::string chew = kAssets + "/scenes/chew.json";
   json j = load_json(chew);
   if (duration_s > 0.0) j["duration_s"] = duration_s;
   j["skin"]["face"]["lip_seal_ks"] = lip_seal_ks;
   j["output"] = json::object();
+  merge_face_keys(j["skin"]["face"], face_keys);
   if (const char* extra = std::getenv("JAWSIM_OPEN_MOUTH_FACE_KEYS")) {  // experiments
-    const json keys = json::parse(extra);
-    for (const auto& [key, value] : keys.items()) j["skin"]["face"][key] = value;
+    merge_face_keys(j["skin"]["face"], json::parse(extra));
   }
   const Scene scene = parse_scene(j.dump(), chew);
-  struct Lips final : FrameSink {
+  struct Chew final : FrameSink {
     const Scene* scene = nullptr;
-    double gap = 0.0, opening = 0.0;
+    Iso3 X_WM = Iso3::Identity();
+    ChewRun run;
+    void on_bodies(int, const AllBodyKinematics& b) override {
+      X_WM = b[static_cast<int>(BodyId::kMandible)].X_WB;
+    }
     void on_frame(int, const SkinState& s) override {
       for (const auto& [u, l] : scene->face->lip_pairs)
-        gap = std::max(gap, (s.x(u) - s.x(l)).norm());
+        run.gap_m = std::max(run.gap_m, (s.x(u) - s.x(l)).norm());
+      const JawGeometry& g = *scene->jaw->geometry;
+      Obstacles bone_and_teeth;
+      bone_and_teeth.add(g.upper_teeth, Iso3::Identity());
+      bone_and_teeth.add(g.skull, Iso3::Identity());
+      bone_and_teeth.add(g.lower_teeth, X_WM);
+      bone_and_teeth.add(g.mandible, X_WM);
+      run.through_bone_or_teeth =
+          std::max(run.through_bone_or_teeth,
+                   skin_triangles_through(s, scene->face->triangles, bone_and_teeth));
     }
-    void on_jaw(int, const JawFrame& f) override { opening = std::max(opening, f.q.rot_x_rad); }
-  } lips;
-  lips.scene = &scene;
+    void on_jaw(int, const JawFrame& f) override {
+      run.opening_rad = std::max(run.opening_rad, f.q.rot_x_rad);
+    }
+  } sink;
+  sink.scene = &scene;
   EXPECT_FALSE(scene.face->lip_pairs.empty());
-  const SimulationResult r = simulate(scene, &lips);
+  const SimulationResult r = simulate(scene, &sink);
   EXPECT_TRUE(r.outcome.ok()) << r.outcome.reason << " at " << r.outcome.t_s;
-  std::printf("chew.json, lip seal %.0f N/m: opening up to %.1f deg, largest lip gap %.2f mm\n",
-              lip_seal_ks, lips.opening * 180 / M_PI, lips.gap * 1e3);
-  return {lips.gap, lips.opening};
+  std::printf(
+      "chew.json, lip seal %.0f N/m: opening up to %.1f deg, largest lip gap %.2f mm, at most "
+      "%d skin triangles through bone or teeth\n",
+      lip_seal_ks, sink.run.opening_rad * 180 / M_PI, sink.run.gap_m * 1e3,
+      sink.run.through_bone_or_teeth);
+  return sink.run;
 }
 
-// Issue 15: the lips still meet while chewing (gap under 1 mm) with the harmonic field.
-// Measured: 11.1 deg of opening, largest lip gap 0.81 mm (on face.glb with its former
-// keys 0.74 mm; on head_coarse.glb with those keys 1.12 mm, the lower lip's weight 0.6
-// against eat.json's 0.4).
+// Issue 15: the lips still meet while chewing (gap under 1 mm) with the harmonic field,
+// and no skin triangle cuts a tooth or bone in any frame. Measured: 11.1 deg of
+// opening, largest lip gap 0.81 mm (on face.glb with its former keys 0.74 mm; on
+// head_coarse.glb with those keys 1.12 mm, the lower lip's weight 0.6 against
+// eat.json's 0.4), 0 triangles through.
 TEST(FaceOpenMouth, InChewJsonTheLipsMeet) {
-  const auto [gap, opening] = chew_lip_gap(150.0);
-  EXPECT_GT(opening, 8.0 * M_PI / 180.0);
-  EXPECT_LT(gap, 1e-3);
+  const ChewRun chew = run_chew(150.0);
+  EXPECT_GT(chew.opening_rad, 8.0 * M_PI / 180.0);
+  EXPECT_LT(chew.gap_m, 1e-3);
+  EXPECT_EQ(chew.through_bone_or_teeth, 0);
 }
 
 // With a seal too weak to hold them (1 N/m) the same lip pairs part: the check can fail
 // (measured over the first second: 7 mm). Only the first second: later the unsealed
 // lips press into each other and BDF2's Newton iteration stops converging (1.08 s).
 TEST(FaceOpenMouth, WithAWeakLipSealTheLipsPart) {
-  const auto [gap, opening] = chew_lip_gap(1.0, 1.0);
-  EXPECT_GT(opening, 8.0 * M_PI / 180.0);
-  EXPECT_GT(gap, 1e-3);
+  const ChewRun chew = run_chew(1.0, 1.0);
+  EXPECT_GT(chew.opening_rad, 8.0 * M_PI / 180.0);
+  EXPECT_GT(chew.gap_m, 1e-3);
 }
 
 // Without the corner region (corner_radius_m 0, the model before issue 15) the first
