@@ -49,6 +49,42 @@ ConvexPiece box_piece(const Vec3& lo, const Vec3& hi, BodyId body) {
   return c;
 }
 
+// The bone box both force tests press nodes into, in the mandible's frame.
+ConvexPiece moved_box() {
+  return box_piece(Vec3(-0.01, -0.01, -0.01), Vec3(0.02, 0.01, 0.03), BodyId::kMandible);
+}
+
+// Points given in B, in W (3n).
+Eigen::VectorXd world_positions(const Iso3& X_WB, const std::vector<Vec3>& p_B) {
+  Eigen::VectorXd x(3 * p_B.size());
+  for (std::size_t i = 0; i < p_B.size(); ++i) x.segment<3>(3 * i) = X_WB * p_B[i];
+  return x;
+}
+
+// -dE/dx and -df/dx at node i of x0 (3 nodes) by central differences of step h.
+struct NodeDifferences {
+  Vec3 minus_grad_E = Vec3::Zero();
+  Eigen::Matrix3d J = Eigen::Matrix3d::Zero();
+};
+
+NodeDifferences node_differences(const BoneContact& contact, const AllBodyKinematics& bodies,
+                                 const Eigen::VectorXd& x0, int i, double h = 1e-7) {
+  NodeDifferences D;
+  for (int d = 0; d < 3; ++d) {
+    Eigen::VectorXd xp = x0, xm = x0;
+    xp[3 * i + d] += h;
+    xm[3 * i + d] -= h;
+    D.minus_grad_E[d] = -(bone_contact_energy(contact, bodies, xp.data()) -
+                          bone_contact_energy(contact, bodies, xm.data())) /
+                        (2 * h);
+    Eigen::VectorXd fp = Eigen::VectorXd::Zero(x0.size()), fm = Eigen::VectorXd::Zero(x0.size());
+    add_bone_contact_force(contact, bodies, i, xp.data(), fp.data());
+    add_bone_contact_force(contact, bodies, i, xm.data(), fm.data());
+    D.J.col(d) = -(fp - fm).segment<3>(3 * i) / (2 * h);
+  }
+  return D;
+}
+
 // A tilted, moved body: the mandible's frame turned 0.4 rad about (1, 2, 3) and shifted.
 AllBodyKinematics moved_mandible() {
   AllBodyKinematics b{};
@@ -74,13 +110,10 @@ TEST(BoneContact, DepthInsideABoxIsTheDistanceToItsNearestFace) {
 // where the nearest face changes.
 TEST(BoneContact, ForceAndJacobianMatchFiniteDifferences) {
   const AllBodyKinematics bodies = moved_mandible();
-  const ConvexPiece c =
-      box_piece(Vec3(-0.01, -0.01, -0.01), Vec3(0.02, 0.01, 0.03), BodyId::kMandible);
+  const ConvexPiece c = moved_box();
   const Iso3& X = bodies[static_cast<int>(BodyId::kMandible)].X_WB;
-  const std::vector<Vec3> inside_B = {Vec3(0.0, 0.007, 0.0), Vec3(0.017, 0.0, 0.01),
-                                      Vec3(0.005, -0.002, 0.027)};
-  Eigen::VectorXd x0(9);
-  for (int i = 0; i < 3; ++i) x0.segment<3>(3 * i) = X * inside_B[i];
+  const Eigen::VectorXd x0 = world_positions(
+      X, {Vec3(0.0, 0.007, 0.0), Vec3(0.017, 0.0, 0.01), Vec3(0.005, -0.002, 0.027)});
   // s = 0 (plain penalty) and s = 5 mm (all three depths of 3 mm on the smooth rise) and
   // s = 1 mm (beyond it).
   for (double smooth : {0.0, 0.005, 0.001}) {
@@ -96,20 +129,11 @@ TEST(BoneContact, ForceAndJacobianMatchFiniteDifferences) {
       EXPECT_LT((K - K.transpose()).norm(), 1e-12);
       EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(K).eigenvalues().minCoeff(),
                 -1e-9);  // positive semi-definite
-      const double h = 1e-7;
+      const NodeDifferences D = node_differences(contact, bodies, x0, i);
       for (int d = 0; d < 3; ++d) {
-        Eigen::VectorXd xp = x0, xm = x0;
-        xp[3 * i + d] += h;
-        xm[3 * i + d] -= h;
-        const double dE = (bone_contact_energy(contact, bodies, xp.data()) -
-                           bone_contact_energy(contact, bodies, xm.data())) /
-                          (2 * h);
-        EXPECT_NEAR(f[3 * i + d], -dE, 1e-6 * f.segment<3>(3 * i).norm()) << i << "," << d;
-        Eigen::VectorXd fp = Eigen::VectorXd::Zero(9), fm = Eigen::VectorXd::Zero(9);
-        add_bone_contact_force(contact, bodies, i, xp.data(), fp.data());
-        add_bone_contact_force(contact, bodies, i, xm.data(), fm.data());
-        const Vec3 column = -(fp - fm).segment<3>(3 * i) / (2 * h);
-        EXPECT_LT((column - K.col(d)).norm(), 1e-6 * K.norm()) << i << "," << d;
+        EXPECT_NEAR(f[3 * i + d], D.minus_grad_E[d], 1e-6 * f.segment<3>(3 * i).norm())
+            << i << "," << d;
+        EXPECT_LT((D.J.col(d) - K.col(d)).norm(), 1e-6 * K.norm()) << i << "," << d;
       }
     }
   }
@@ -163,13 +187,10 @@ TEST(BoneContact, RoundedDepthLiesWithinRLogKBelowTheExactDepth) {
 // path across the edge, where the exact nearest plane flips it by 90 degrees.
 TEST(BoneContact, RoundedContactForceIsTheEnergyGradientAndTurnsContinuously) {
   const AllBodyKinematics bodies = moved_mandible();
-  const ConvexPiece c =
-      box_piece(Vec3(-0.01, -0.01, -0.01), Vec3(0.02, 0.01, 0.03), BodyId::kMandible);
+  const ConvexPiece c = moved_box();
   const Iso3& X = bodies[static_cast<int>(BodyId::kMandible)].X_WB;
-  const std::vector<Vec3> inside_B = {Vec3(0.0185, 0.0082, 0.01), Vec3(0.0175, 0.0075, 0.0275),
-                                      Vec3(0.005, 0.007, 0.01)};
-  Eigen::VectorXd x0(9);
-  for (int i = 0; i < 3; ++i) x0.segment<3>(3 * i) = X * inside_B[i];
+  const Eigen::VectorXd x0 = world_positions(
+      X, {Vec3(0.0185, 0.0082, 0.01), Vec3(0.0175, 0.0075, 0.0275), Vec3(0.005, 0.007, 0.01)});
   const BoneContact contact =
       make_bone_contact({c}, Eigen::VectorXd::Constant(9, 1.0), 1500.0, 10.0, 0.0005, 0.001);
   ASSERT_EQ(contact.nodes.size(), 3u);
@@ -180,21 +201,10 @@ TEST(BoneContact, RoundedContactForceIsTheEnergyGradientAndTurnsContinuously) {
     ASSERT_GT(f.segment<3>(3 * i).norm(), 0.1) << "node " << i << " is pushed";
     Eigen::Matrix3d K;
     ASSERT_TRUE(bone_contact_stiffness(contact, bodies, i, x0.data(), K));
-    Eigen::Matrix3d J;  // -df/dx by central differences
-    const double h = 1e-7;
-    for (int d = 0; d < 3; ++d) {
-      Eigen::VectorXd xp = x0, xm = x0;
-      xp[3 * i + d] += h;
-      xm[3 * i + d] -= h;
-      const double dE = (bone_contact_energy(contact, bodies, xp.data()) -
-                         bone_contact_energy(contact, bodies, xm.data())) /
-                        (2 * h);
-      EXPECT_NEAR(f[3 * i + d], -dE, 1e-6 * f.segment<3>(3 * i).norm()) << i << "," << d;
-      Eigen::VectorXd fp = Eigen::VectorXd::Zero(9), fm = Eigen::VectorXd::Zero(9);
-      add_bone_contact_force(contact, bodies, i, xp.data(), fp.data());
-      add_bone_contact_force(contact, bodies, i, xm.data(), fm.data());
-      J.col(d) = -(fp - fm).segment<3>(3 * i) / (2 * h);
-    }
+    const NodeDifferences D = node_differences(contact, bodies, x0, i);
+    const Eigen::Matrix3d& J = D.J;
+    EXPECT_LT((f.segment<3>(3 * i) - D.minus_grad_E).norm(), 1e-6 * f.segment<3>(3 * i).norm())
+        << "node " << i;
     EXPECT_LT((J - J.transpose()).norm(), 1e-5 * J.norm()) << "a Hessian is symmetric";
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(0.5 * (J + J.transpose()));
     if (eig.eigenvalues().minCoeff() < 0.0) ++clamped;
