@@ -8,6 +8,9 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+
+#include <fstream>
+#include <string>
 #include <vector>
 
 namespace jawsim {
@@ -140,6 +143,30 @@ TEST(RestMode, NodeFollowsItsMovingAnchorFrameByFrame) {
   for (const SkinState& s : rec.frames) {
     EXPECT_NEAR(s.x(0).z(), A * std::sin(2 * M_PI * f * s.t_s), 1e-10) << "t " << s.t_s;
     EXPECT_NEAR(s.x(0).y(), -m * g / ka, 1e-10);
+  }
+}
+
+// The static Newton solve on eat.json's closed head (skin-bone contact, neck frames)
+// through the opening, to 0.75 s: every frame reaches the force tolerance within the
+// iteration limit. It failed at 0.7 s while an old factorization's full step that lowered
+// the force but raised the energy was dropped and then recomputed, unchanged, until the
+// limit (27 of the frame's 50 iterations).
+TEST(RestMode, NewtonConvergesEveryFrameOfEatJsonsOpening) {
+  std::ifstream in(std::string(JAWSIM_SOURCE_ASSETS) + "/scenes/eat.json");
+  nlohmann::json j = nlohmann::json::parse(in);
+  j["duration_s"] = 0.75;
+  j["rest"] = {{"solver", "newton"}, {"force_tol_N", 1e-4}};
+  j["output"] = nlohmann::json::object();
+  const Scene scene =
+      parse_scene(j.dump(), std::string(JAWSIM_SOURCE_ASSETS) + "/scenes/eat_rest.json");
+  Recorder rec;
+  const SimulationResult r = simulate(scene, &rec);
+  ASSERT_TRUE(r.outcome.ok()) << r.outcome.reason;
+  ASSERT_EQ(static_cast<int>(rec.rests.size()), scene.frame_count());
+  EXPECT_EQ(r.rest_not_converged, 0);
+  for (std::size_t k = 0; k < rec.rests.size(); ++k) {
+    EXPECT_TRUE(rec.rests[k].converged) << "frame " << k << ": " << rec.rests[k].steps
+                                        << " iterations, " << rec.rests[k].max_force_N << " N";
   }
 }
 

@@ -570,9 +570,10 @@ void Integrator::begin_at_rest(const SkinState& state) {
 // one solve instead of a factorization (about 14 solves on the default face). An old
 // factorization's full step is taken when it lowers the largest net force; when its rate
 // f1 / f0 predicts more than kMaxPredictedIterations further iterations to the force
-// tolerance, the next iteration refactors. When it does not lower the force, the step is
-// dropped and K is made at the current point, with the line search. Each frame starts
-// from the last frame's equilibrium carried with the anchor bodies (AnchorTransport).
+// tolerance, the next iteration refactors. When it does not lower the force, or lowers it
+// but raises the energy, the step is dropped and K is made at the current point, with the
+// line search. Each frame starts from the last frame's equilibrium carried with the anchor
+// bodies (AnchorTransport).
 RelaxResult Integrator::solve_static(SkinState& state, const BodyMotion& bodies,
                                      const RelaxConfig& config) {
   ImplicitWorkspace& w = implicit();
@@ -674,6 +675,7 @@ RelaxResult Integrator::solve_static(SkinState& state, const BodyMotion& bodies,
       w.factor_valid =
           std::isfinite(f1) && iterations_to_tolerance(f1 / config.force_tol_N, f1 / f0) <=
                                    kMaxPredictedStaticIterations;
+      bool taken = false;
       if (std::isfinite(f1) && f1 < f0) {
         const double e1 = potential_energy(model_, ws_.bodies, w.x_new.data());
         if (e1 <= e0 + e_roundoff) {
@@ -681,8 +683,14 @@ RelaxResult Integrator::solve_static(SkinState& state, const BodyMotion& bodies,
           w.force.swap(w.rhs);
           res.max_force_N = f1;
           e0 = e1;
+          taken = true;
         }
       }
+      // A dropped step leaves the iterate where it was, so the same K would give the
+      // same step again: refactor here. (A full step that lowered the force but raised
+      // the energy, with a rate that still predicted convergence, was recomputed until
+      // the iteration limit: eat.json's frame at 0.7 s spent 27 of its 50 iterations so.)
+      if (!taken) w.factor_valid = false;
       continue;
     }
     // Backtracking (Armijo) on E along delta; slope dE = -f . delta.
