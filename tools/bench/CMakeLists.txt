@@ -17,3 +17,21 @@ jawsim_target_defaults(bench_face_solver)
 add_executable(bench_rig bench_rig.cpp)
 target_link_libraries(bench_rig PRIVATE jawsim_all jawsim_one_thread_openmp benchmark::benchmark)
 jawsim_target_defaults(bench_rig)
+
+# Each benchmark binary still runs on the bundled scenes and meshes it loads: a smoke run
+# of its cheapest cases (the coarse face, the smallest grid), one short repetition each,
+# no time asserted. A benchmark that throws on a changed scene file fails here (the
+# face-solver benchmark did when chew.json moved to the head).
+if(JAWSIM_BUILD_TESTS)
+  set(jawsim_bench_smoke
+      "bench_face_solver\;^BM_Face[A-Za-z]+/0(/1)?$"
+      "bench_skin\;/1024(/1)?$"
+      "bench_rig\;^BM_Rig(Build|TeethGap)$"
+      "bench_mesh_import\;^BM_ImportMesh/mandible_in_process$")
+  foreach(entry IN LISTS jawsim_bench_smoke)
+    list(GET entry 0 bench)
+    list(GET entry 1 filter)
+    add_test(NAME Benchmarks.${bench}Runs
+             COMMAND ${bench} --benchmark_filter=${filter} --benchmark_min_time=0.001)
+  endforeach()
+endif()

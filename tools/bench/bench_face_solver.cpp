@@ -12,10 +12,11 @@
 
 #include <benchmark/benchmark.h>
 
+#include <nlohmann/json.hpp>
+
 #include <fstream>
 #include <map>
 #include <memory>
-#include <sstream>
 
 namespace {
 
@@ -30,12 +31,9 @@ const Scene& face_scene(int face) {
   if (!slot) {
     const auto path = asset_dir() / "scenes" / "chew.json";
     std::ifstream in(path);
-    std::stringstream text;
-    text << in.rdbuf();
-    std::string json = text.str();
-    const std::string from = "../meshes/face.glb";
-    json.replace(json.find(from), from.size(), std::string("../meshes/") + kFaces[face]);
-    slot = std::make_unique<Scene>(parse_scene(json, path.string()));
+    nlohmann::json doc = nlohmann::json::parse(in);
+    doc["skin"]["face"]["mesh"] = std::string("../meshes/") + kFaces[face];
+    slot = std::make_unique<Scene>(parse_scene(doc.dump(), path.string()));
   }
   return *slot;
 }
