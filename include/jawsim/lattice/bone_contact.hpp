@@ -58,7 +58,7 @@
 /// 0; the projected-Newton rule of Teran et al., SCA 2005): exact wherever the block is
 /// already positive semi-definite, the nearest such matrix elsewhere. r = 0 gives the
 /// exact nearest plane (the formulas above with one weight at 1 and H_B = 0).
-/// Measured: eat.json 126 -> 81 factorizations at r = 1 mm; chew.json on the head 58 ->
+/// Measured: eat.json 126 -> 75 factorizations at r = 1 mm; chew.json on the head 58 ->
 /// 12. On the curved bone many of a k-DOP's planes lie within a few r of the nearest,
 /// so the rounded piece shrinks by a few r and the margin has to grow with it: at
 /// r = 2 mm (2 mm margin) the pieces no longer held the skin out of the mandible.
