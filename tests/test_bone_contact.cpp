@@ -151,7 +151,7 @@ TEST(BoneContact, RoundedDepthLiesWithinRLogKBelowTheExactDepth) {
   int plane = -1;
   for (int i = 0; i < 200; ++i) {
     const Vec3 p = Vec3(0.01, 0.01, 0.02) + 0.0099 * Vec3::Random().cwiseProduct(Vec3(1, 1, 2));
-    const double delta = c.depth(p, plane), delta_r = c.rounded_depth(p, r, m, H);
+    const double delta = c.depth(p, plane), delta_r = c.rounded_depth(p, r, m, &H);
     EXPECT_LE(delta_r, delta) << p.transpose();
     EXPECT_GE(delta_r, delta - r * std::log(6.0)) << p.transpose();
     EXPECT_LE(m.norm(), 1.0 + 1e-12);
@@ -161,22 +161,22 @@ TEST(BoneContact, RoundedDepthLiesWithinRLogKBelowTheExactDepth) {
   // x = y = 0.02 (2 mm from both, 18 from the rest) it is r log 2 less, at the corner
   // with z = 0.04 r log 3.
   const double r0 = 1e-4;
-  EXPECT_NEAR(c.rounded_depth(Vec3(0.01, 0.0195, 0.02), r0, m, H), 0.0005, 1e-15);
+  EXPECT_NEAR(c.rounded_depth(Vec3(0.01, 0.0195, 0.02), r0, m, &H), 0.0005, 1e-15);
   EXPECT_EQ(m, Vec3::UnitY());
-  EXPECT_NEAR(c.rounded_depth(Vec3(0.018, 0.018, 0.02), r0, m, H), 0.002 - r0 * std::log(2.0),
+  EXPECT_NEAR(c.rounded_depth(Vec3(0.018, 0.018, 0.02), r0, m, &H), 0.002 - r0 * std::log(2.0),
               1e-15);
   EXPECT_NEAR((m - Vec3(0.5, 0.5, 0)).norm(), 0.0, 1e-15);  // the mean of the two normals
-  EXPECT_NEAR(c.rounded_depth(Vec3(0.018, 0.018, 0.038), r0, m, H), 0.002 - r0 * std::log(3.0),
+  EXPECT_NEAR(c.rounded_depth(Vec3(0.018, 0.018, 0.038), r0, m, &H), 0.002 - r0 * std::log(3.0),
               1e-15);
   const Vec3 p(0.017, 0.0185, 0.02);  // 3 and 1.5 mm below two faces
   double previous_gap = 1.0;
   for (double rr : {1e-3, 3e-4, 1e-4}) {
-    const double gap = c.depth(p, plane) - c.rounded_depth(p, rr, m, H);
+    const double gap = c.depth(p, plane) - c.rounded_depth(p, rr, m, &H);
     EXPECT_GT(gap, 0.0);
     EXPECT_LT(gap, 0.5 * previous_gap);
     previous_gap = gap;
   }
-  EXPECT_EQ(c.rounded_depth(p, 0.0, m, H), c.depth(p, plane));
+  EXPECT_EQ(c.rounded_depth(p, 0.0, m, &H), c.depth(p, plane));
   EXPECT_EQ(m, Vec3::UnitY());
 }
 

@@ -18,7 +18,6 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
 #include <map>
 
@@ -375,11 +374,6 @@ TEST(FaceScene, TheGapIsSpannedSmoothlyFromLowerToUpperFace) {
 // part by up to ~11 degrees of opening.
 TEST(FaceScene, ChewingWithTheMouthClosedKeepsTheLipsTogether) {
   json j = load_json(kAssets + "/scenes/chew.json");
-  for (const char* key : {"mesh", "eyes"}) {  // the scene is parsed from another folder
-    j["skin"]["face"][key] =
-        kAssets + "/meshes/" +
-        std::filesystem::path(j["skin"]["face"][key].get<std::string>()).filename().string();
-  }
   for (const char* key : {"skull", "mandible", "upper_teeth", "lower_teeth"}) {
     j["jaw"]["meshes"][key] = kAssets + "/meshes/" + key + ".obj";
   }

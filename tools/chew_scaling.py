@@ -9,7 +9,7 @@ switched to each of --meshes (assets/meshes; default the closed heads chew.json'
 mesh is one of; `--meshes face_coarse.glb,face.glb,face_fine.glb` for the open face
 sheets chew.json used until session 11), and once without its skin (the rig alone). The skin's
 cost is the run's CPU (user + system, children included) minus the rig-only run's; each
-is the least of --repeat runs (the fine face: one), since on a shared VM the load only
+is the least of --repeat runs (the fine mesh: one), since on a shared VM the load only
 adds time. Prints nodes, the skin's CPU, Newton iterations and factorizations per face,
 and the exponent p of cost ~ nodes^p between each pair of faces. The coarse face's skin
 costs about a third of the rig alone, so its figure, and every exponent from it, moves

@@ -22,13 +22,13 @@ double ConvexPiece::depth(const Vec3& p_B, int& plane) const {
 }
 
 double ConvexPiece::rounded_depth(const Vec3& p_B, double round_m, Vec3& m_B,
-                                  Eigen::Matrix3d& H_B) const {
+                                  Eigen::Matrix3d* H_B) const {
   int k_star = -1;
   const double delta = depth(p_B, k_star);
   if (delta <= 0.0) return delta;  // delta_r <= delta: no contact either way
   if (round_m <= 0.0) {
     m_B = n_B[k_star];
-    H_B.setZero();
+    if (H_B) H_B->setZero();
     return delta;
   }
   // Soft maximum about the exact one, g = -delta: log sum_k exp(s_k / r) =
@@ -44,12 +44,12 @@ double ConvexPiece::rounded_depth(const Vec3& p_B, double round_m, Vec3& m_B,
     const double w = std::exp((s - g) / round_m);
     sum_w += w;
     sum_wn += w * n_B[k];
-    sum_wnn.noalias() += w * n_B[k] * n_B[k].transpose();
+    if (H_B) sum_wnn.noalias() += w * n_B[k] * n_B[k].transpose();
   }
   const double delta_r = -(g + round_m * std::log(sum_w));
   if (delta_r <= 0.0) return delta_r;
   m_B = sum_wn / sum_w;
-  H_B = (sum_wnn / sum_w - m_B * m_B.transpose()) / round_m;
+  if (H_B) *H_B = (sum_wnn / sum_w - m_B * m_B.transpose()) / round_m;
   return delta_r;
 }
 
@@ -104,22 +104,26 @@ bool in_box(const Vec3& p, const ConvexPiece& c) {
 }
 
 // Calls f(delta, n_W, H_W) for every piece node i is inside, at its position x_W: the
-// rounded depth, the outward direction R m_B and R H_B R^T (header).
+// rounded depth, the outward direction R m_B and, with_curvature, R H_B R^T (header;
+// else H_W is left zero).
 template <class F>
 void for_each_contact(const BoneContact& contact, const AllBodyKinematics& bodies, int i,
-                      const double* x, F&& f) {
+                      const double* x, bool with_curvature, F&& f) {
   if (contact.piece_start.empty()) return;
   const Eigen::Map<const Vec3> x_W(x + 3 * i);
   Vec3 m_B;
-  Eigen::Matrix3d H_B;
+  Eigen::Matrix3d H_B, H_W = Eigen::Matrix3d::Zero();
   for (int e = contact.piece_start[i]; e < contact.piece_start[i + 1]; ++e) {
     const ConvexPiece& piece = contact.pieces[contact.piece_index[e]];
     const BodyKinematics& b = bodies[static_cast<int>(piece.body)];
     const Eigen::Matrix3d& R_WB = b.X_WB.linear();
     const Vec3 p_B = R_WB.transpose() * (x_W - b.X_WB.translation());
     if (!in_box(p_B, piece)) continue;  // the box contains the piece: outside it, no contact
-    const double delta = piece.rounded_depth(p_B, contact.round_m, m_B, H_B);
-    if (delta > 0.0) f(delta, Vec3(R_WB * m_B), Eigen::Matrix3d(R_WB * H_B * R_WB.transpose()));
+    const double delta =
+        piece.rounded_depth(p_B, contact.round_m, m_B, with_curvature ? &H_B : nullptr);
+    if (delta <= 0.0) continue;
+    if (with_curvature) H_W.noalias() = R_WB * H_B * R_WB.transpose();
+    f(delta, Vec3(R_WB * m_B), H_W);
   }
 }
 
@@ -128,7 +132,7 @@ template <class F>
 void for_each_node_contact(const BoneContact& contact, const AllBodyKinematics& bodies,
                            const double* x, F&& f) {
   for (int i : contact.nodes) {
-    for_each_contact(contact, bodies, i, x,
+    for_each_contact(contact, bodies, i, x, false,
                      [&](double delta, const Vec3&, const Eigen::Matrix3d&) { f(delta); });
   }
 }
@@ -151,8 +155,7 @@ BoneContact make_bone_contact(std::vector<ConvexPiece> pieces, const Eigen::Vect
       const ConvexPiece& piece = c.pieces[k];
       if (box_distance2(p, piece.box_min_B, piece.box_max_B) > reach_m * reach_m) continue;
       Vec3 m_B;  // inside as the force sees it: the rounded depth (below the exact one)
-      Eigen::Matrix3d H_B;
-      if (piece.rounded_depth(p, round_m, m_B, H_B) > 0.0) {
+      if (piece.rounded_depth(p, round_m, m_B) > 0.0) {
         ++c.excluded_at_rest;
         continue;
       }
@@ -168,7 +171,7 @@ BoneContact make_bone_contact(std::vector<ConvexPiece> pieces, const Eigen::Vect
 
 void add_bone_contact_force(const BoneContact& contact, const AllBodyKinematics& bodies, int i,
                             const double* x, double* f) {
-  for_each_contact(contact, bodies, i, x,
+  for_each_contact(contact, bodies, i, x, false,
                    [&](double delta, const Vec3& n_W, const Eigen::Matrix3d&) {
                      const double magnitude = contact.force(delta);
                      for (int d = 0; d < 3; ++d) f[3 * i + d] += magnitude * n_W[d];
@@ -183,7 +186,7 @@ void add_bone_contact_forces(const BoneContact& contact, const AllBodyKinematics
 bool bone_contact_stiffness(const BoneContact& contact, const AllBodyKinematics& bodies, int i,
                             const double* x, Eigen::Matrix3d& K) {
   bool active = false;
-  for_each_contact(contact, bodies, i, x,
+  for_each_contact(contact, bodies, i, x, contact.round_m > 0.0,
                    [&](double delta, const Vec3& n_W, const Eigen::Matrix3d& H_W) {
                      if (!active) K.setZero();
                      const Eigen::Matrix3d block = contact.stiffness(delta) * n_W * n_W.transpose();

@@ -115,7 +115,7 @@ void read_bone_contact(const JsonReader& r, const JawGeometry* jaw, FaceSkin& sk
   const double ks = r.number("ks_N_m", kDefaultBoneContactKs, Range::kPositive);
   const double reach = r.number("reach_m", 0.05, Range::kNonNegative);
   const double smooth = r.number("smooth_m", 0.002, Range::kNonNegative);
-  const double round = r.number("round_m", kDefaultBoneContactRound_m, Range::kNonNegative);
+  const double round = r.number("round_m", 0.0, Range::kNonNegative);  // 0: exact pieces
   WedgeSlicing slicing;
   slicing.margin_m = r.number("margin_m", 0.002, Range::kNonNegative);
   slicing.pieces = r.integer("pieces", slicing.pieces, 1, 256);

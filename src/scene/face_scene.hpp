@@ -22,7 +22,5 @@ FaceSkin read_face(const JsonReader& face, const std::filesystem::path& scene_di
 
 /// k_c of skin.face.bone_contact when ks_N_m is not given, N/m.
 inline constexpr double kDefaultBoneContactKs = 2000.0;
-/// skin.face.bone_contact.round_m: rounding of the pieces' edges, m (bone_contact.hpp).
-inline constexpr double kDefaultBoneContactRound_m = 0.0;
 
 }  // namespace jawsim

@@ -87,11 +87,13 @@ struct ConvexPiece {
   /// delta above (> 0 inside, m) and the plane k* that gives it.
   double depth(const Vec3& p_B, int& plane) const;
   /// delta_r above for rounding length round_m >= 0 (m; 0: the exact depth), with m_B,
-  /// the unit-or-shorter outward direction -d delta_r / dp_B, and H_B (-d^2 delta_r / dp_B^2,
-  /// positive semi-definite; 0 when round_m = 0). Evaluates the soft maximum only where
-  /// the exact depth is positive (delta_r <= delta), and returns that (<= 0) otherwise
-  /// with m_B and H_B untouched.
-  double rounded_depth(const Vec3& p_B, double round_m, Vec3& m_B, Eigen::Matrix3d& H_B) const;
+  /// the unit-or-shorter outward direction -d delta_r / dp_B, and, when H_B is given,
+  /// -d^2 delta_r / dp_B^2 (positive semi-definite; 0 when round_m = 0; only the
+  /// stiffness needs it, so forces and energies skip its outer products). Evaluates the
+  /// soft maximum only where the exact depth is positive (delta_r <= delta), and returns
+  /// that (<= 0) otherwise with m_B and H_B untouched.
+  double rounded_depth(const Vec3& p_B, double round_m, Vec3& m_B,
+                       Eigen::Matrix3d* H_B = nullptr) const;
   bool operator==(const ConvexPiece& o) const;
 };
 
