@@ -653,6 +653,80 @@ TEST(StaticNewton, CarriedEquilibriumNeedsNoIterationAtANewPose) {
   EXPECT_LT((s.x_W - carried).cwiseAbs().maxCoeff(), 1e-12);
 }
 
+// The mandible drawing a chain out at constant speed: its equilibrium is affine in time
+// (collinear springs, no gravity), so the start extrapolated from the last two frames'
+// equilibria is the next one, where the carried skin alone is not (the transport moves
+// the end node with the mandible and leaves the others).
+class TranslatingMandible final : public BodyMotion {
+ public:
+  explicit TranslatingMandible(double speed_mps) : speed_mps_(speed_mps) {}
+
+ protected:
+  void rigid_kinematics(double t_s, AllBodyKinematics& out) const override {
+    out = AllBodyKinematics{};
+    out[static_cast<int>(BodyId::kMandible)].X_WB = Eigen::Translation3d(speed_mps_ * t_s, 0, 0);
+    out[static_cast<int>(BodyId::kMandible)].v_WBo = Vec3(speed_mps_, 0, 0);
+  }
+
+ private:
+  double speed_mps_;
+};
+
+TEST(StaticNewton, StartExtrapolatedFromTwoFramesNeedsNoIterationOnASteadyPull) {
+  const int n = 8;
+  const double ks = 4.0, ka = 6.0, rest = 0.01, speed = 0.02;
+  SkinModel model;
+  model.mass_kg.assign(n, 1e-3);
+  model.gravity = Vec3::Zero();
+  Anchor world;
+  world.node = 0;
+  world.ks = ka;
+  Anchor jaw;
+  jaw.node = n - 1;
+  jaw.body = BodyId::kMandible;
+  jaw.ks = ka;
+  jaw.p_BQ = Vec3((n - 1) * rest, 0, 0);
+  model.anchors = {world, jaw};
+  for (int k = 1; k < n; ++k) {
+    Spring sp;
+    sp.a = k - 1;
+    sp.b = k;
+    sp.rest_m = rest;
+    sp.ks = ks;
+    model.springs.push_back(sp);
+  }
+  finalize_skin_model(model);
+  SkinState s;
+  s.x_W = Eigen::VectorXd::Zero(3 * n);
+  s.v_W = Eigen::VectorXd::Zero(3 * n);
+  for (int k = 0; k < n; ++k) s.x_W[3 * k] = rest * k;  // at rest: the pull starts at t = 0
+  Integrator integ(model, IntegratorConfig{});
+  integ.reset(s);
+  RelaxConfig rc;
+  rc.solver = RestSolver::kNewton;
+  rc.force_tol_N = 1e-10;
+  const TranslatingMandible motion(speed);
+  std::vector<int> iterations;
+  for (int frame = 0; frame <= 3; ++frame) {
+    s.t_s = 0.1 * frame;
+    const RelaxResult r = integ.relax(s, motion, rc);
+    ASSERT_TRUE(r.converged) << "frame " << frame;
+    iterations.push_back(r.newton_iterations);
+    // In series: the tension T stretches both anchors by T / ka and each spring by T / ks
+    // over the span D from the world point to the mandible's.
+    const double span = (n - 1) * rest + speed * s.t_s;
+    const double tension = (span - (n - 1) * rest) / (2.0 / ka + (n - 1) / ks);
+    for (int k = 0; k < n; ++k) {
+      EXPECT_NEAR(s.x_W[3 * k], tension / ka + k * (rest + tension / ks), 1e-9)
+          << "frame " << frame << ", node " << k;
+    }
+  }
+  EXPECT_EQ(iterations[0], 0);  // the rest state is frame 0's equilibrium
+  EXPECT_GT(iterations[1], 0);  // frame 1 starts from the carried skin: off equilibrium
+  EXPECT_EQ(iterations[2], 0);  // frames 2 and 3 from the extrapolation: on it
+  EXPECT_EQ(iterations[3], 0);
+}
+
 TEST(StaticNewton, CrumpledLatticeReachesEquilibrium) {
   SkinState s;
   const SkinModel m = crumpled_grid(s);

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# Reruns the benchmark behind README's "Study" table: `jawsim study` on the default face
-# (assets/scenes/chew.json, 3095 nodes) and prints the table of its headline figures with
-# the machine named (lscpu model, cores). Extra arguments go to `jawsim study`
-# (e.g. --quick, --repeats 5, --duration 1.0).
+# Reruns the benchmark behind README's "Study" table: `jawsim study` on
+# assets/scenes/chew.json (the coarse head, 1512 nodes; the whole scene by default) and
+# prints the table of its headline figures with the machine named (lscpu model, cores).
+# Extra arguments go to `jawsim study` (e.g. --quick, --repeats 5, --duration 0.6).
 #
 #   tools/run_study.sh [OUT_DIR] [study options...]     # OUT_DIR default: study_out
 #

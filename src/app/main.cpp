@@ -179,7 +179,8 @@ void add_study_options(CLI::App& cmd, StudyCommandLine& sl) {
   cmd.add_option("--repeats", sl.repeats, "Up to N timed runs per setting, median (default 3)");
   cmd.add_option("--mesh", sl.mesh,
                  "Face mesh: scene (the scene's own, default), coarse, default or fine");
-  cmd.add_option("--duration", sl.duration, "Work-precision simulated time, s (default 0.6)");
+  cmd.add_option("--duration", sl.duration,
+                 "Work-precision simulated time, s (default: the scene's duration; --quick: 0.6)");
   cmd.add_option("--max-run-s", sl.max_run_s,
                  "Skip runs predicted to take longer, s (default 40; quick 20)");
   cmd.add_flag("--no-charts", sl.no_charts, "Write the CSVs only");

@@ -49,7 +49,13 @@ struct ImplicitWorkspace {
   double omega2_bound = 0.0;  // Gershgorin's omega_max^2, 1/s^2 (the static solve's mu scale)
   // The static solve's start: the last solve's skin carried to the new pose.
   AnchorTransport transport;
-  AllBodyKinematics bodies_static;          // the poses of the last static solve
+  AllBodyKinematics bodies_static;  // the poses of the last static solve
+  double t_static = 0.0;            // ... and its time, s
+  // The solve before it, for the extrapolated start: its equilibrium, poses and time.
+  Eigen::VectorXd x_static_prev;
+  AllBodyKinematics bodies_static_prev;
+  double t_static_prev = 0.0;
+  bool static_prev_valid = false;
   AllBodyKinematics bodies_n, bodies_prev;  // poses at t_n, t_prev (the predictor)
   bool bodies_static_valid = false;
 };

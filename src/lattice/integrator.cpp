@@ -125,6 +125,7 @@ void Integrator::reset(const SkinState& initial) {
   if (implicit_) {
     implicit_->clear_history();
     implicit_->bodies_static_valid = false;  // a new run: no last static pose to carry from
+    implicit_->static_prev_valid = false;
   }
   clock_.start(config_.max_wall_s);
 }

@@ -51,7 +51,11 @@ struct Plan {
   bool quick = false;
   int repeats = 3;
   double repeat_budget_s = 15.0;
-  double duration_s = 0.6;
+  /// Work-precision window; unset: the scene's whole duration (quick: 0.6 s). The
+  /// question the study answers is the cost of the scene at a tolerance, and a window
+  /// weights the fixed costs (the start at rest, the analysis) more than the scene does:
+  /// on chew.json the implicit-to-Bullet ratio is 0.136 over 0.6 s and 0.054 over 3.2 s.
+  std::optional<double> duration_s;
   StudyMesh mesh = StudyMesh::kScene;
   bool mesh_given = false;  // --mesh (quick's coarse default applies to face scenes only)
   double max_run_s = 40.0;
@@ -74,6 +78,7 @@ Plan make_plan(const StudyOptions& o) {
     p.bisections = 4;
     p.scaling_frames = 2;
     p.scaling_implicit_duration_s = 0.2;
+    p.duration_s = 0.6;
   }
   if (o.repeats) p.repeats = *o.repeats;
   if (o.duration_s) p.duration_s = *o.duration_s;
@@ -87,7 +92,7 @@ Plan make_plan(const StudyOptions& o) {
 
 void check_plan(const Plan& p) {
   if (p.repeats < 1) throw InputError("command line", "--repeats", "must be an integer >= 1");
-  if (!(std::isfinite(p.duration_s) && p.duration_s > 0.0)) {
+  if (p.duration_s && !(std::isfinite(*p.duration_s) && *p.duration_s > 0.0)) {
     throw InputError("command line", "--duration", "must be a finite number > 0");
   }
   if (!(p.max_run_s > 0.0)) throw InputError("command line", "--max-run-s", "must be > 0");
@@ -675,7 +680,7 @@ void run_study(const fs::path& scene_file, const fs::path& out_dir, const StudyO
     throw InputError(scene.file, "skin", "the study integrates a skin; the scene has none");
   }
   StagedOutputDir out(out_dir);
-  const Scene base = study_base_scene(scene, plan.duration_s);
+  const Scene base = study_base_scene(scene, plan.duration_s.value_or(scene.duration_s));
   json summary;
   summary["scene"] = scene.file;
   summary["mesh"] = scene.face ? study_mesh_name(plan.mesh) : "scene (no face)";

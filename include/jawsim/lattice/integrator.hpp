@@ -172,6 +172,8 @@ class Integrator {
   const IntegratorConfig& config() const { return config_; }
 
  private:
+  /// The static solve's first iterate at the pose in ws_.bodies (implicit_step.cpp).
+  void start_static_solve(SkinState& state);
   struct Attempt;
   void evaluate(const BodyMotion& bodies, double t, const Eigen::VectorXd& x,
                 const Eigen::VectorXd& v, Eigen::VectorXd& a);

@@ -26,12 +26,13 @@ struct StudyOptions {
   /// A few-minute run: the coarse mesh (unless --mesh), one repeat, every other decade of
   /// rtol, shorter sweeps.
   bool quick = false;
-  std::optional<int> repeats;        ///< up to this many runs per setting (default 3)
-  std::optional<double> duration_s;  ///< work-precision simulated time (default 0.6 s)
-  std::optional<StudyMesh> mesh;     ///< default: the scene's own (quick: coarse)
-  std::optional<double> max_run_s;   ///< skip runs predicted longer (default 40 s)
-  bool charts = true;                ///< run tools/plot_study.py
-  std::string python;                ///< interpreter for the charts (default: search)
+  std::optional<int> repeats;  ///< up to this many runs per setting (default 3)
+  std::optional<double>
+      duration_s;  ///< work-precision simulated time (default: the scene's duration; --quick 0.6 s)
+  std::optional<StudyMesh> mesh;    ///< default: the scene's own (quick: coarse)
+  std::optional<double> max_run_s;  ///< skip runs predicted longer (default 40 s)
+  bool charts = true;               ///< run tools/plot_study.py
+  std::string python;               ///< interpreter for the charts (default: search)
   bool work_precision = true;
   bool stability = true;
   bool scaling = true;
