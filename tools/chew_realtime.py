@@ -16,6 +16,12 @@ steps as the explicit methods. The machine and load are printed first: wall time
 this shared VM move with it. Each timed run is repeated (--repeat, default 5) and its
 least CPU kept: on a shared VM the load only ever adds time, so the minimum is the
 estimate least disturbed by it (the rig-only run likewise).
+
+The last column, "skin steps", leaves out the skin's fixed cost as well: the mesh import,
+the skin's build, the Newton matrix's analysis and the start at rest are paid once per
+run, whatever its length, so it times each run (and the rig-only one) over its first
+frame too and gives simulated time past that frame over the skin's CPU past it,
+(T - 1/fps) / ((cpu - cpu_1) - (rig - rig_1)): the factor a longer scene approaches.
 """
 
 import argparse
@@ -103,16 +109,22 @@ def main():
     scene.pop("rest", None)
     rig_scene = os.path.join(os.path.dirname(os.path.abspath(args.scene)), ".rig_only_tmp.json")
     json.dump(scene, open(rig_scene, "w"))
+    one_frame = ["--duration", repr(1.0 / scene["fps"])]
     try:
         rig = timed(args.jawsim, rig_scene, os.path.join(tmp, "rig"), [], args.repeat)
+        rig_1 = timed(args.jawsim, rig_scene, os.path.join(tmp, "rig_1"), one_frame, args.repeat)
     finally:
         os.remove(rig_scene)
     rig_cpu = rig["cpu_s"]
     sim = rig["sim_time_s"]
+    sim_past_first = sim - rig_1["sim_time_s"]
+    rig_past_first = max(rig_cpu - rig_1["cpu_s"], 0.0)
     print(f"CPU: least of {args.repeat} runs each (the Bullet skin: one)")
     print(f"rig alone: {rig_cpu:.3f} s CPU for {sim:.2f} s simulated ({sim / rig_cpu:.2f}x real time)")
-    print("| method | dt | skin error (mm RMS, worst frame) | CPU (s) | real-time factor | skin alone |")
-    print("| --- | --- | --- | --- | --- | --- |")
+    print(f"rig alone past its first frame: {rig_past_first:.3f} s CPU")
+    print("| method | dt | skin error (mm RMS, worst frame) | CPU (s) | real-time factor "
+          "| skin alone | skin's fixed cost (s) | skin steps |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for method in args.methods.split(","):
         chosen = None
         for dt in CANDIDATES[method]:
@@ -124,17 +136,23 @@ def main():
             err = worst_rms_mm(read_trace(os.path.join(out, "trace.csv")), ref)
             if err <= args.tolerance_mm:
                 # Timed again without the trace (its writing is not the solver's cost).
+                repeat = 1 if method == "bullet" else args.repeat
                 s = timed(args.jawsim, args.scene, out + "_t", extra + ["--fixed", "--dt", repr(dt)],
-                          1 if method == "bullet" else args.repeat)
-                chosen = (dt, err, s)
+                          repeat)
+                s1 = timed(args.jawsim, args.scene, out + "_1",
+                           extra + ["--fixed", "--dt", repr(dt)] + one_frame, repeat)
+                chosen = (dt, err, s, s1)
                 break
         if chosen is None:
             print(f"| {method} | none of {CANDIDATES[method]} within {args.tolerance_mm} mm | | | | |")
             continue
-        dt, err, s = chosen
+        dt, err, s, s1 = chosen
         cpu = s["cpu_s"]
         skin = max(cpu - rig_cpu, 1e-9)
-        print(f"| {method} | {dt:.4g} s | {err:.3g} | {cpu:.3f} | {sim / cpu:.2f}x | {sim / skin:.1f}x |")
+        skin_first = max(s1["cpu_s"] - rig_1["cpu_s"], 0.0)  # loading, start at rest, a frame
+        skin_steps = max((cpu - s1["cpu_s"]) - rig_past_first, 1e-9)
+        print(f"| {method} | {dt:.4g} s | {err:.3g} | {cpu:.3f} | {sim / cpu:.2f}x | {sim / skin:.1f}x "
+              f"| {skin_first:.3f} | {sim_past_first / skin_steps:.1f}x |")
         sys.stdout.flush()
 
 
