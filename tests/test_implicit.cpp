@@ -436,6 +436,18 @@ TEST(NewtonMatrix, CholmodStaysOnTheCallingThread) {
   EXPECT_EQ(thread_count(), before);
 }
 
+// Springs k - 1 -> k, k = 1 .. n - 1, of rest length `rest` (m) and stiffness ks (N/m).
+void add_chain_springs(SkinModel& model, int n, double rest, double ks) {
+  for (int k = 1; k < n; ++k) {
+    Spring sp;
+    sp.a = k - 1;
+    sp.b = k;
+    sp.rest_m = rest;
+    sp.ks = ks;
+    model.springs.push_back(sp);
+  }
+}
+
 // A vertical chain of N nodes below a zero-rest anchor at the origin, under gravity: the
 // spring above node k carries the weight of the N - k nodes from k down, so it is longer
 // than its rest length by that weight over ks.
@@ -449,14 +461,7 @@ TEST(StaticNewton, HangingChainMatchesItsAnalyticExtension) {
   a.node = 0;
   a.ks = ks;
   model.anchors = {a};
-  for (int k = 1; k < n; ++k) {
-    Spring s;
-    s.a = k - 1;
-    s.b = k;
-    s.rest_m = rest;
-    s.ks = ks;
-    model.springs.push_back(s);
-  }
+  add_chain_springs(model, n, rest, ks);
   finalize_skin_model(model);
   SkinState s;
   s.x_W = Eigen::VectorXd::Zero(3 * n);
@@ -687,14 +692,7 @@ TEST(StaticNewton, StartExtrapolatedFromTwoFramesNeedsNoIterationOnASteadyPull) 
   jaw.ks = ka;
   jaw.p_BQ = Vec3((n - 1) * rest, 0, 0);
   model.anchors = {world, jaw};
-  for (int k = 1; k < n; ++k) {
-    Spring sp;
-    sp.a = k - 1;
-    sp.b = k;
-    sp.rest_m = rest;
-    sp.ks = ks;
-    model.springs.push_back(sp);
-  }
+  add_chain_springs(model, n, rest, ks);
   finalize_skin_model(model);
   SkinState s;
   s.x_W = Eigen::VectorXd::Zero(3 * n);
