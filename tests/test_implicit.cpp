@@ -797,6 +797,11 @@ TEST(Implicit, SkinCarriedByItsBodyIsPredictedExactly) {
     }
     EXPECT_EQ(integ.stats().steps_accepted, 60) << method_name(method);
     EXPECT_LE(integ.stats().newton_iterations, 60 + 2) << method_name(method);
+    // Steps that converge on a full step within the tolerance end without the residual
+    // at that step's end: one force evaluation per step, the predictor's, and a few more
+    // while the first steps' predictor has no history (measured 64 and 65; 122 when every
+    // converged step evaluated its end).
+    EXPECT_LE(integ.stats().force_evals, 60 + 6) << method_name(method);
   }
 }
 
