@@ -144,7 +144,8 @@ def main():
                 chosen = (dt, err, s, s1)
                 break
         if chosen is None:
-            print(f"| {method} | none of {CANDIDATES[method]} within {args.tolerance_mm} mm | | | | |")
+            print(f"| {method} | none of {CANDIDATES[method]} within {args.tolerance_mm} mm "
+                  "| | | | | | |")
             continue
         dt, err, s, s1 = chosen
         cpu = s["cpu_s"]

@@ -124,6 +124,21 @@ double predicted_iterations(double eta, double norm) {
   return iterations_to_tolerance(eta * norm, eta / (1.0 + eta));
 }
 
+// The last two states x1 (at the poses from1) and x0 (at from0) carried to the poses `to`
+// with their anchor bodies (AnchorTransport) and extrapolated linearly there:
+// carried1 = T(x1), out = carried1 + omega (carried1 - T(x0)). The fixed step's predictor
+// and the static solve's start both take it. No allocation (sizes as x1).
+void carry_and_extrapolate(const AnchorTransport& transport, const AllBodyKinematics& to,
+                           const Eigen::VectorXd& x1, const AllBodyKinematics& from1,
+                           const Eigen::VectorXd& x0, const AllBodyKinematics& from0, double omega,
+                           Eigen::VectorXd& carried1, Eigen::VectorXd& out) {
+  carried1 = x1;
+  transport.apply(from1, to, carried1.data());
+  out = x0;
+  transport.apply(from0, to, out.data());
+  out = carried1 + omega * (carried1 - out);
+}
+
 std::string format(const char* fmt, double a, double b) {
   char buf[200];
   std::snprintf(buf, sizeof buf, fmt, a, b);
@@ -230,11 +245,8 @@ bool Integrator::implicit_attempt_once(const SkinState& state, const BodyMotion&
     } else {
       bodies.kinematics(w.t_prev, w.bodies_prev);
     }
-    w.x_pred = state.x_W;
-    w.transport.apply(w.bodies_n, ws_.bodies, w.x_pred.data());
-    w.x_trial = w.x_prev;
-    w.transport.apply(w.bodies_prev, ws_.bodies, w.x_trial.data());
-    w.x_pred += omega * (w.x_pred - w.x_trial);
+    carry_and_extrapolate(w.transport, ws_.bodies, state.x_W, w.bodies_n, w.x_prev, w.bodies_prev,
+                          omega, w.x_trial, w.x_pred);
   }
   // Initial guess: the predictor.
   w.v_new = (w.x_pred - w.x_hat) / gamma;
@@ -608,14 +620,14 @@ void Integrator::start_static_solve(SkinState& state) {
   }
   const bool extrapolate =
       w.static_prev_valid && w.t_static > w.t_static_prev && state.t_s > w.t_static;
-  // x_new: x1 carried; x_trial: x0 carried, then the extrapolation.
-  w.x_new = state.x_W;
-  w.transport.apply(w.bodies_static, ws_.bodies, w.x_new.data());
+  // x_new: x1 carried; x_trial: the extrapolation.
   if (extrapolate) {
     const double omega = (state.t_s - w.t_static) / (w.t_static - w.t_static_prev);
-    w.x_trial = w.x_static_prev;
-    w.transport.apply(w.bodies_static_prev, ws_.bodies, w.x_trial.data());
-    w.x_trial = w.x_new + omega * (w.x_new - w.x_trial);
+    carry_and_extrapolate(w.transport, ws_.bodies, state.x_W, w.bodies_static, w.x_static_prev,
+                          w.bodies_static_prev, omega, w.x_new, w.x_trial);
+  } else {
+    w.x_new = state.x_W;
+    w.transport.apply(w.bodies_static, ws_.bodies, w.x_new.data());
   }
   // The last equilibrium and its pose become the one before.
   w.x_static_prev.swap(state.x_W);
@@ -659,8 +671,8 @@ void Integrator::start_static_solve(SkinState& state) {
 // f1 / f0 predicts more than kMaxPredictedIterations further iterations to the force
 // tolerance, the next iteration refactors. When it does not lower the force, or lowers it
 // but raises the energy, the step is dropped and K is made at the current point, with the
-// line search. Each frame starts from the last frame's equilibrium carried with the anchor
-// bodies (AnchorTransport).
+// line search. Each frame starts from the last two frames' equilibria carried with the
+// anchor bodies and extrapolated (start_static_solve).
 RelaxResult Integrator::solve_static(SkinState& state, const BodyMotion& bodies,
                                      const RelaxConfig& config) {
   ImplicitWorkspace& w = implicit();

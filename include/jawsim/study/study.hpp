@@ -27,8 +27,8 @@ struct StudyOptions {
   /// rtol, shorter sweeps.
   bool quick = false;
   std::optional<int> repeats;  ///< up to this many runs per setting (default 3)
-  std::optional<double>
-      duration_s;  ///< work-precision simulated time (default: the scene's duration; --quick 0.6 s)
+  /// Work-precision simulated time, s (default: the scene's duration; quick: 0.6 s).
+  std::optional<double> duration_s;
   std::optional<StudyMesh> mesh;    ///< default: the scene's own (quick: coarse)
   std::optional<double> max_run_s;  ///< skip runs predicted longer (default 40 s)
   bool charts = true;               ///< run tools/plot_study.py
