@@ -33,7 +33,7 @@ TEST(BlendFrames, LevelsMapToSkullFramesAndMandible) {
   EXPECT_EQ(blend_body(kBlendSteps), BodyId::kMandible);
   EXPECT_EQ(blend_level(BodyId::kSkull), 0);
   EXPECT_EQ(blend_level(BodyId::kMandible), kBlendSteps);
-  EXPECT_EQ(blend_level(BodyId::kWorld), -1);
+  EXPECT_FALSE(blend_level(BodyId::kWorld).has_value());
   for (int k = 1; k < kBlendSteps; ++k) {
     const int id = static_cast<int>(blend_body(k));
     EXPECT_GE(id, 3);
@@ -43,6 +43,14 @@ TEST(BlendFrames, LevelsMapToSkullFramesAndMandible) {
     // Scene files cannot name them.
     EXPECT_FALSE(body_from_name(body_name(blend_body(k))).has_value());
   }
+  // The lift frame, below the skull: a body of its own, level -1.
+  const BodyId lift = blend_body(kLowestBlendLevel);
+  EXPECT_GE(static_cast<int>(lift), 3);
+  EXPECT_LT(static_cast<int>(lift), kBodyCount);
+  EXPECT_EQ(blend_level(lift), kLowestBlendLevel);
+  EXPECT_EQ(std::string(body_name(lift)), "blend_minus_1_of_8");
+  EXPECT_FALSE(body_from_name(body_name(lift)).has_value());
+  EXPECT_FALSE(translate_level(lift) > 0 || neck_level(lift) > 0);
 }
 
 // The mandible turned about the hinge (X through the pivot) plus a glide.
@@ -68,12 +76,16 @@ TEST(BlendFrames, PosesTurnTheFractionOfTheAngleAboutThePivot) {
   ASSERT_GT(full.angle(), 0.2);
   const Vec3 p(0.03, -0.05, 0.08);  // a point in the cheek, 10 cm from the hinge
   const double r0 = (p - pivot).cross(full.axis()).norm();
-  for (int k = 0; k <= kBlendSteps; ++k) {
+  for (int k = kLowestBlendLevel; k <= kBlendSteps; ++k) {
     const double w = double(k) / kBlendSteps;
     const Iso3& X_WB = b[static_cast<int>(blend_body(k))].X_WB;
     EXPECT_TRUE(X_WB.isApprox(blend_pose(X_WM, w, pivot), 1e-12)) << k;
+    // The lift frame (w < 0) turns by |w| of the angle the other way.
     const Eigen::AngleAxisd part(X_WB.linear());
-    EXPECT_NEAR(part.angle(), w * full.angle(), 1e-12) << k;
+    EXPECT_NEAR(part.angle(), std::abs(w) * full.angle(), 1e-12) << k;
+    if (k != 0) {
+      EXPECT_NEAR(part.axis().dot(full.axis()), w > 0 ? 1.0 : -1.0, 1e-12) << k;
+    }
     // On the arc: the pivot stays put and every point keeps its distance to the axis
     // (a chord would come r (1 - cos(theta / 2)) closer at w = 1/2).
     EXPECT_LT((X_WB * pivot - pivot).norm(), 1e-15) << k;
@@ -90,7 +102,7 @@ TEST(BlendFrames, GlideIsSharedByTheFraction) {
   motion.kinematics(0.3, b);
   const Vec3 d = b[static_cast<int>(BodyId::kMandible)].X_WB * pivot - pivot;
   ASSERT_GT(d.norm(), 1e-3);
-  for (int k = 1; k < kBlendSteps; ++k) {
+  for (int k = kLowestBlendLevel; k < kBlendSteps; ++k) {
     const Vec3 d_k = b[static_cast<int>(blend_body(k))].X_WB * pivot - pivot;
     EXPECT_LT((d_k - double(k) / kBlendSteps * d).norm(), 1e-15) << k;
   }
@@ -112,7 +124,7 @@ TEST(BlendFrames, TranslatingFramesTakeTheFractionOfTheChinsDisplacement) {
   for (int k = 1; k <= kBlendSteps; ++k) {
     const BodyId id = translate_body(k);
     EXPECT_EQ(translate_level(id), k);
-    EXPECT_EQ(blend_level(id), -1);
+    EXPECT_FALSE(blend_level(id).has_value());
     EXPECT_LT(static_cast<int>(id), kBodyCount);
     EXPECT_EQ(std::string(body_name(id)), "translate_" + std::to_string(k) + "_of_8");
     const Iso3& X_WB = b[static_cast<int>(id)].X_WB;
@@ -147,7 +159,7 @@ TEST(BlendFrames, NeckFramesTakeTheScaledFractionOfTheChinsDisplacement) {
     const BodyId id = neck_body(k);
     EXPECT_EQ(neck_level(id), k);
     EXPECT_EQ(translate_level(id), -1);
-    EXPECT_EQ(blend_level(id), -1);
+    EXPECT_FALSE(blend_level(id).has_value());
     EXPECT_LT(static_cast<int>(id), kBodyCount);
     EXPECT_EQ(std::string(body_name(id)), "neck_" + std::to_string(k) + "_of_8");
     const Iso3& X_WB = b[static_cast<int>(id)].X_WB;
@@ -279,7 +291,7 @@ TEST(BlendFrames, SubmentalAnchorsMoveOntoTheTranslatingFramesWithDepth) {
     const int t = translate_level(a.body);
     auto& s = sums[{a.node, v}];
     s[0] += a.ks;
-    s[1] += a.ks * (t > 0 ? t : blend_level(a.body));
+    s[1] += a.ks * (t > 0 ? t : blend_level(a.body).value());
     s[2] += t > 0 ? a.ks : 0.0;
   }
   int translating = 0;
@@ -328,7 +340,7 @@ TEST(BlendFrames, BelowTheNeckTopTheTranslatingShareMovesOntoTheNeckFrames) {
     const int t = translate_level(a.body), n = neck_level(a.body);
     auto& s = sums[{a.node, v}];
     s[0] += a.ks;
-    s[1] += a.ks * (t > 0 ? t : n > 0 ? n : blend_level(a.body));
+    s[1] += a.ks * (t > 0 ? t : n > 0 ? n : blend_level(a.body).value());
     s[2] += t > 0 ? a.ks : 0.0;
     s[3] += n > 0 ? a.ks : 0.0;
   }
@@ -377,9 +389,10 @@ TEST(BlendFrames, FaceAnchorsSplitBetweenNeighbouringFrames) {
       int lo = kBlendSteps, hi = 0;
       for (const Anchor* a : list) {
         ks += a->ks;
-        level += a->ks * blend_level(a->body);
-        lo = std::min(lo, blend_level(a->body));
-        hi = std::max(hi, blend_level(a->body));
+        const int k = blend_level(a->body).value();
+        level += a->ks * k;
+        lo = std::min(lo, k);
+        hi = std::max(hi, k);
       }
       EXPECT_NEAR(ks, p.anchor_ks, 1e-12);
       EXPECT_NEAR(level / ks, skin->mandible_weight[key.second] * kBlendSteps, 1e-9);
@@ -394,7 +407,7 @@ TEST(BlendFrames, FaceAnchorsSplitBetweenNeighbouringFrames) {
   // The band does use intermediate frames on the arc path.
   int intermediate = 0;
   for (const Anchor& a : arc.model.anchors) {
-    const int k = blend_level(a.body);
+    const int k = blend_level(a.body).value();
     intermediate += k > 0 && k < kBlendSteps;
   }
   EXPECT_GT(intermediate, 0);

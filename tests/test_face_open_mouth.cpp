@@ -8,6 +8,7 @@
 
 #include "jawsim/face/face_skin.hpp"
 #include "jawsim/lattice/blend_frames.hpp"
+#include "jawsim/render/face_renderer.hpp"
 #include "jawsim/run/simulation.hpp"
 #include "jawsim/scene/scene.hpp"
 
@@ -228,7 +229,33 @@ struct OpenMouth {
   Vec3 p_upper_face_motion_W = Vec3::Zero();          // that node's rest position
   // The mouth corners (the two nodes nearest a corner, one per side), at rest and open.
   std::array<Vec3, 2> corner0_W{Vec3::Zero(), Vec3::Zero()}, corner_W{Vec3::Zero(), Vec3::Zero()};
+  // The lips' edges at the midline (the slit's nodes nearest x = 0, upper and lower row),
+  // at rest and open, and the incisal tips: the lowest point of the upper central
+  // incisors, the highest of the lower ones (at the open pose).
+  Vec3 upper_lip0_W = Vec3::Zero(), upper_lip_W = Vec3::Zero();
+  Vec3 lower_lip0_W = Vec3::Zero(), lower_lip_W = Vec3::Zero();
+  double upper_incisor_tip_y_m = 0.0, lower_incisor_tip_y_m = 0.0;
+  long teeth_pixels = 0;  // teeth visible in the front view (480 x 360) at full gape
 };
+
+// Pixels of the default front view (480 x 360) where teeth show: where a render with the
+// teeth differs from one without (the depth test leaves every other pixel identical:
+// same draw list otherwise, deterministic rasteriser).
+long visible_teeth_pixels(const Scene& scene, const SkinState& s, const Iso3& X_WM) {
+  const JawGeometry& g = *scene.jaw->geometry;
+  render::FaceBones bones{g.skull, g.upper_teeth, g.mandible, g.lower_teeth, {}};
+  render::FaceRenderOptions with;
+  render::FaceRenderOptions without = with;
+  without.show_teeth = false;
+  render::FaceRenderer a(bones, render::skin_geometry(*scene.face), with);
+  render::FaceRenderer b(bones, render::skin_geometry(*scene.face), without);
+  const render::Image ia = a.render(s.x_W, X_WM), ib = b.render(s.x_W, X_WM);
+  long differ = 0;
+  for (int y = 0; y < ia.height; ++y)
+    for (int x = 0; x < ia.width; ++x)
+      differ += !std::equal(ia.pixel(x, y), ia.pixel(x, y) + 3, ib.pixel(x, y));
+  return differ;
+}
 
 // The corners: on each side (x < 0, x > 0) the node nearest a mouth corner.
 std::array<int, 2> corner_nodes(const FaceSkin& face) {
@@ -239,6 +266,38 @@ std::array<int, 2> corner_nodes(const FaceSkin& face) {
       best[side] = i;
     }
   }
+  return best;
+}
+
+// The mouth slit's nodes nearest the midline: the upper lip's edge (the row 0.1 mm above
+// the slit's height) and the lower lip's (0.1 mm below). Slit nodes are those on a
+// boundary edge within 2 mm of the corners' height and between them.
+std::array<int, 2> midline_lip_nodes(const FaceSkin& face) {
+  std::unordered_map<long long, int> uses;
+  const long long n = face.model.node_count();
+  for (const auto& t : face.triangles) {
+    for (int k = 0; k < 3; ++k) {
+      const long long a = std::min(t[k], t[(k + 1) % 3]), b = std::max(t[k], t[(k + 1) % 3]);
+      ++uses[a * n + b];
+    }
+  }
+  const std::array<int, 2> c = corner_nodes(face);
+  const double y_slit = face.initial.x(c[0]).y();
+  const double half_width = std::abs(face.initial.x(c[0]).x());
+  std::array<int, 2> best{-1, -1};
+  for (const auto& [key, count] : uses) {
+    if (count != 1) continue;
+    for (const long long i : {key / n, key % n}) {
+      const Vec3 p = face.initial.x(static_cast<int>(i));
+      if (std::abs(p.y() - y_slit) > 2e-3 || std::abs(p.x()) > half_width) continue;
+      const int row = p.y() > y_slit ? 0 : 1;
+      if (best[row] < 0 || std::abs(p.x()) < std::abs(face.initial.x(best[row]).x())) {
+        best[row] = static_cast<int>(i);
+      }
+    }
+  }
+  EXPECT_GE(best[0], 0);
+  EXPECT_GE(best[1], 0);
   return best;
 }
 
@@ -286,6 +345,11 @@ void measure_skin(const FaceSkin& face, const SkinState& s, const Iso3& X_WM, Op
     o.corner0_W[k] = s0.x(c[k]);
     o.corner_W[k] = s.x(c[k]);
   }
+  const std::array<int, 2> lips = midline_lip_nodes(face);
+  o.upper_lip0_W = s0.x(lips[0]);
+  o.upper_lip_W = s.x(lips[0]);
+  o.lower_lip0_W = s0.x(lips[1]);
+  o.lower_lip_W = s.x(lips[1]);
 }
 
 // eat.json made short: the 38 deg gape with condylar glide reached at 0.5 s instead of
@@ -298,11 +362,18 @@ void measure_skin(const FaceSkin& face, const SkinState& s, const Iso3& X_WM, Op
 // moved to the head (head_coarse.glb). A
 // null erases a key of eat.json's.
 json former_face_keys() {
-  return {
-      {"mesh", "../meshes/face.glb"}, {"eyes", nullptr},         {"bend_ks", 6},
-      {"anchor_area_m2", nullptr},    {"harmonic_lower_w", 0.6}, {"lip_weights", {0.1, 0.4, 0.6}},
-      {"submental_frames", nullptr},  {"neck_scale", nullptr},   {"neck_top_m", nullptr},
-      {"neck_bottom_m", nullptr},     {"bone_contact", nullptr}};
+  return {{"mesh", "../meshes/face.glb"},
+          {"eyes", nullptr},
+          {"bend_ks", 6},
+          {"anchor_area_m2", nullptr},
+          {"harmonic_lower_w", 0.6},
+          {"lip_weights", {0.1, 0.4, 0.6}},
+          {"corner_radius_m", 0.03},
+          {"submental_frames", nullptr},
+          {"neck_scale", nullptr},
+          {"neck_top_m", nullptr},
+          {"neck_bottom_m", nullptr},
+          {"bone_contact", nullptr}};
 }
 
 // Each key of `keys` set in `face`, or erased when null.
@@ -393,6 +464,19 @@ OpenMouth open_mouth(BlendPath path, double corner_radius_m = -1.0, const std::s
                      nodes_inside_teeth(nodes, g.lower_teeth, rec.X_WM);
   const auto t2 = std::chrono::steady_clock::now();
   measure_skin(*scene.face, rec.last, rec.X_WM, o);
+  o.teeth_pixels = visible_teeth_pixels(scene, rec.last, rec.X_WM);
+  o.upper_incisor_tip_y_m = std::numeric_limits<double>::infinity();
+  o.lower_incisor_tip_y_m = -std::numeric_limits<double>::infinity();
+  for (const TriangleMesh& tooth : g.upper_teeth) {
+    if (tooth.name.find("_I1") == std::string::npos) continue;
+    for (const Vec3& v : tooth.vertices)
+      o.upper_incisor_tip_y_m = std::min(o.upper_incisor_tip_y_m, v.y());
+  }
+  for (const TriangleMesh& tooth : g.lower_teeth) {
+    if (tooth.name.find("_I1") == std::string::npos) continue;
+    for (const Vec3& v : tooth.vertices)
+      o.lower_incisor_tip_y_m = std::max(o.lower_incisor_tip_y_m, (rec.X_WM * v).y());
+  }
   if (const char* dump = std::getenv("JAWSIM_OPEN_MOUTH_DUMP")) {  // experiments: per node
     std::FILE* f = std::fopen(dump, "w");
     if (f) {
@@ -449,6 +533,12 @@ OpenMouth open_mouth(BlendPath path, double corner_radius_m = -1.0, const std::s
       100 * o.share_above_50, o.inverted, o.upper_face_motion_m * 1e3, o.corner0_W[1].x() * 1e3,
       o.corner0_W[1].y() * 1e3, o.corner0_W[1].z() * 1e3, o.corner_W[1].x() * 1e3,
       o.corner_W[1].y() * 1e3, o.corner_W[1].z() * 1e3);
+  std::printf(
+      "  midline lips: upper edge y %.1f -> %.1f mm (upper incisal tip %.1f), lower edge y "
+      "%.1f -> %.1f mm (lower incisal tip %.1f); %ld teeth pixels in the front view\n",
+      o.upper_lip0_W.y() * 1e3, o.upper_lip_W.y() * 1e3, o.upper_incisor_tip_y_m * 1e3,
+      o.lower_lip0_W.y() * 1e3, o.lower_lip_W.y() * 1e3, o.lower_incisor_tip_y_m * 1e3,
+      o.teeth_pixels);
   for (const Vec3& p : o.inverted_at_W)
     std::printf("  inverted triangle at rest (%.1f, %.1f, %.1f) mm\n", p.x() * 1e3, p.y() * 1e3,
                 p.z() * 1e3);
@@ -655,6 +745,24 @@ TEST(FaceOpenMouth, AtFullGapeTheMouthCornersStretchLikeSkin) {
       EXPECT_LT(o.corner_W[k].y(), o.corner0_W[k].y() - 5e-3) << "side " << k;
     }
   }
+}
+
+// Issue 15, teeth through the open mouth: at eat.json's full gape the upper lip's edge
+// at the midline is above the upper central incisors' tips, and teeth show in the front
+// view (measured: edge 9.4 mm above the tips, 137 teeth pixels at 480 x 360). Without
+// the lift (the upper lip's weight 0.1 on the corner's former 30 mm ramp, the setting
+// before) the lip hangs 7.1 mm below the tips and no tooth pixel shows: the check can
+// fail.
+TEST(FaceOpenMouth, AtFullGapeTheUpperLipRisesOffTheIncisors) {
+  const OpenMouth& o = open_mouth_eat();
+  EXPECT_GT(o.opening_rad, 37.0 * M_PI / 180.0);
+  EXPECT_GT(o.upper_lip_W.y(), o.upper_incisor_tip_y_m + 3e-3);
+  EXPECT_GT(o.upper_lip_W.y(), o.upper_lip0_W.y());  // the lip rises as the mouth opens
+  EXPECT_GT(o.teeth_pixels, 60);
+  const OpenMouth hanging =
+      open_mouth(BlendPath::kArc, 0.03, "", {{"lip_weights", {0.1, 0.4, 0.4}}}, true);
+  EXPECT_LT(hanging.upper_lip_W.y(), hanging.upper_incisor_tip_y_m);
+  EXPECT_EQ(hanging.teeth_pixels, 0);
 }
 
 // The neck frames are what removes the head's last folds (README "The bundled head",

@@ -164,7 +164,10 @@ TEST(FaceScene, OutOfRangePinWeightsOrModiolusValuesAreRefused) {
       {{{"harmonic_lower_w", -0.1}}, "s.json: skin.face.harmonic_lower_w: must be >= 0, got -0.1"},
       {{{"lip_weights", {0.1, 0.4, 1.2}}},
        "s.json: skin.face.lip_weights: each weight (upper lip, corner, lower lip) must be in "
-       "[0, 1]"},
+       "[-0.125, 1]"},
+      {{{"lip_weights", {-0.2, 0.4, 0.4}}},  // below the lift frame's -1/8
+       "s.json: skin.face.lip_weights: each weight (upper lip, corner, lower lip) must be in "
+       "[-0.125, 1]"},
       {{{"modiolus_radius_m", -0.01}},
        "s.json: skin.face.modiolus_radius_m: must be >= 0, got -0.01"},
       {{{"modiolus_edge_scale", 0.5}}, "s.json: skin.face.modiolus_edge_scale: must be >= 1"},

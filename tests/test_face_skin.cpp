@@ -3,6 +3,7 @@
 // happens when the lower inner piece rotates away.
 
 #include "jawsim/face/face_skin.hpp"
+#include "jawsim/lattice/blend_frames.hpp"
 #include "jawsim/lattice/forces.hpp"
 #include "jawsim/run/simulation.hpp"
 
@@ -171,15 +172,14 @@ TEST(FaceSkin, AnchorsGrowWithTheAreaAboveTheReference) {
   EXPECT_GT(kept, 0);
 }
 
-TEST(FaceSkin, HarmonicWeightsArePinnedWhereAskedAndHarmonicElsewhere) {
-  const SurfaceMesh mesh = test_face();
-  FaceSkinParams p;
-  p.blend_field = BlendField::kHarmonic;
-  p.harmonic_upper_m = 0.02;
-  p.harmonic_lower_m = 0.015;
-  p.corner_radius_m = 0.03;
-  p.lip_weights = Vec3(0.1, 0.4, 0.7);
-  p.harmonic_lower_w = 0.8;
+// The harmonic field on the test face with the lips' pins `lips`: every pin where asked,
+// the discrete Laplace equation at every free node, and each inner point's anchors on
+// the frames whose mean level is its weight times kBlendSteps (the lift frame's for a
+// negative weight). The mesh's edge adjacency comes back for the band's check.
+std::vector<std::vector<std::pair<int, double>>> expect_harmonic_weights(const SurfaceMesh& mesh,
+                                                                         FaceSkinParams p,
+                                                                         const Vec3& lips) {
+  p.lip_weights = lips;
   const FaceSkin skin = build_face_skin(mesh, p);
   std::map<std::pair<int, int>, int> uses;
   for (const auto& t : mesh.triangles)
@@ -199,7 +199,7 @@ TEST(FaceSkin, HarmonicWeightsArePinnedWhereAskedAndHarmonicElsewhere) {
       stack.push_back(i);
     }
   }
-  ASSERT_EQ(stack.size(), 2u);  // the two mouth corners
+  EXPECT_EQ(stack.size(), 2u);  // the two mouth corners
   while (!stack.empty()) {
     const int v = stack.back();
     stack.pop_back();
@@ -222,8 +222,8 @@ TEST(FaceSkin, HarmonicWeightsArePinnedWhereAskedAndHarmonicElsewhere) {
     const double w = skin.mandible_weight[i];
     const bool lower = mesh.region[i] == FaceRegion::kLower;
     const double d = skin.parting_distance_m[i];
-    ASSERT_GE(w, 0.0);
-    ASSERT_LE(w, 1.0);
+    EXPECT_GE(w, std::min(0.0, lips.minCoeff()));
+    EXPECT_LE(w, 1.0);
     if (slit[i]) {  // the lips' ramp from the corner's weight to the lip's
       const double lip = lower ? p.lip_weights.z() : p.lip_weights.x();
       const double t = std::min(1.0, skin.corner_distance_m[i] / p.corner_radius_m);
@@ -254,6 +254,42 @@ TEST(FaceSkin, HarmonicWeightsArePinnedWhereAskedAndHarmonicElsewhere) {
   EXPECT_GT(on_slit, 10);
   EXPECT_GT(free, 50);
   EXPECT_LT(worst_residual, 1e-9);
+  // Anchors: per (node, inner point) the frames' mean level is w K, on neighbouring
+  // levels; the own inner point's anchors of node i.
+  int lifted = 0;
+  for (int i = 0; i < mesh.vertex_count(); ++i) {
+    double ks = 0.0, level = 0.0;
+    for (const Anchor& a : skin.model.anchors) {
+      if (a.node != i || (a.p_BQ - skin.inner_W[i]).norm() > 1e-12) continue;
+      ks += a.ks;
+      level += a.ks * blend_level(a.body).value();
+      lifted += a.body == blend_body(kLowestBlendLevel);
+    }
+    EXPECT_NEAR(level / ks, skin.mandible_weight[i] * kBlendSteps, 1e-9) << i;
+  }
+  const double lowest = *std::min_element(skin.mandible_weight.begin(), skin.mandible_weight.end());
+  EXPECT_EQ(lifted > 0, lowest < 0.0);
+  if (lips.x() < 0.0 && p.corner_radius_m < 0.01) {
+    EXPECT_EQ(lowest, lips.x());  // the lip's pin
+  }
+  return adj;
+}
+
+TEST(FaceSkin, HarmonicWeightsArePinnedWhereAskedAndHarmonicElsewhere) {
+  const SurfaceMesh mesh = test_face();
+  FaceSkinParams p;
+  p.blend_field = BlendField::kHarmonic;
+  p.harmonic_upper_m = 0.02;
+  p.harmonic_lower_m = 0.015;
+  p.corner_radius_m = 0.03;
+  p.harmonic_lower_w = 0.8;
+  p.lip_weights = Vec3(0.1, 0.4, 0.7);
+  const auto adj = expect_harmonic_weights(mesh, p, p.lip_weights);
+  // A lifted upper lip (a negative pin, on the lift frame) is a pin like any other,
+  // reached 5 mm from the corners.
+  FaceSkinParams lifted = p;
+  lifted.corner_radius_m = 0.005;
+  expect_harmonic_weights(mesh, lifted, Vec3(kLowestMandibleWeight, 0.4, 0.7));
   // The band field does not satisfy it: the check can fail.
   p.blend_field = BlendField::kBand;
   const FaceSkin band = build_face_skin(mesh, p);

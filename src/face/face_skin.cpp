@@ -191,7 +191,8 @@ int add_flap_springs(const SurfaceMesh& mesh, const FaceSkinParams& p, FaceSkin&
 void add_anchor_pair(FaceSkin& skin, int i, int j, const FaceSkinParams& p, double scale) {
   // kChord: the two end frames only (skull and mandible), the chord of the whole motion.
   const int steps = p.blend_path == BlendPath::kArc ? kBlendSteps : 1;
-  const double u = std::clamp(skin.mandible_weight[j], 0.0, 1.0) * steps;
+  const double w_min = p.blend_path == BlendPath::kArc ? kLowestMandibleWeight : 0.0;
+  const double u = std::clamp(skin.mandible_weight[j], w_min, 1.0) * steps;
   const int k = std::min(static_cast<int>(std::floor(u)), steps - 1);
   const double f = u - k;
   const int stride = kBlendSteps / steps;  // blend level of frame k
@@ -264,19 +265,19 @@ int add_lip_seal(const SurfaceMesh& mesh, const std::vector<std::pair<int, int>>
 }
 
 // The harmonic mandible weight (BlendField::kHarmonic): pinned values where given
-// (pinned[i] >= 0), elsewhere the solution of L w = 0 with L the graph Laplacian of the
-// mesh edges weighted by 1 / length. Reduced to the free nodes: L_ff w_f = -L_fp w_p,
-// symmetric positive definite when every connected part has a pinned node (a part
-// without one keeps its band weight).
+// (pinned[i] not NaN: a pin may be negative, the lift frame's), elsewhere the solution of L w = 0
+// with L the graph Laplacian of the mesh edges weighted by 1 / length. Reduced to the free nodes:
+// L_ff w_f = -L_fp w_p, symmetric positive definite when every connected part has a pinned node (a
+// part without one keeps its band weight).
 std::vector<double> harmonic_weights(const Adjacency& adj, const std::vector<double>& pinned,
                                      const std::vector<double>& fallback) {
   const int n = static_cast<int>(adj.size());
   std::vector<int> index(n, -1);
   int free = 0;
   for (int i = 0; i < n; ++i)
-    if (pinned[i] < 0.0) index[i] = free++;
+    if (std::isnan(pinned[i])) index[i] = free++;
   std::vector<double> w(n);
-  for (int i = 0; i < n; ++i) w[i] = pinned[i] >= 0.0 ? pinned[i] : fallback[i];
+  for (int i = 0; i < n; ++i) w[i] = std::isnan(pinned[i]) ? fallback[i] : pinned[i];
   if (free == 0) return w;
   std::vector<Eigen::Triplet<double>> entries;
   Eigen::VectorXd rhs = Eigen::VectorXd::Zero(free);
@@ -300,7 +301,7 @@ std::vector<double> harmonic_weights(const Adjacency& adj, const std::vector<dou
   if (solver.info() != Eigen::Success) return w;
   const Eigen::VectorXd x = solver.solve(rhs);
   for (int i = 0; i < n; ++i)
-    if (index[i] >= 0) w[i] = std::clamp(x[index[i]], 0.0, 1.0);
+    if (index[i] >= 0) w[i] = std::clamp(x[index[i]], kLowestMandibleWeight, 1.0);
   return w;
 }
 
@@ -313,7 +314,7 @@ std::vector<double> harmonic_field(const SurfaceMesh& mesh, const Adjacency& adj
                                    const FaceSkinParams& p) {
   const int n = mesh.vertex_count();
   const double w_corner = p.lip_weights.y();
-  std::vector<double> pinned(n, -1.0);
+  std::vector<double> pinned(n, std::numeric_limits<double>::quiet_NaN());
   for (int i = 0; i < n; ++i) {
     const bool lower = mesh.region[i] == FaceRegion::kLower;
     const double d = skin.parting_distance_m[i];

@@ -9,7 +9,7 @@ AnchorTransport::AnchorTransport(const SkinModel& model) {
   std::vector<double> total(static_cast<std::size_t>(n), 0.0);
   for (const Anchor& an : model.anchors) total[static_cast<std::size_t>(an.node)] += an.ks;
   // Per node and body: anchors are grouped by node in no particular order, so sum into a
-  // dense node x body table first (kBodyCount is 18).
+  // dense node x body table first (kBodyCount is 27).
   std::vector<std::array<double, kBodyCount>> per(static_cast<std::size_t>(n));
   for (auto& row : per) row.fill(0.0);
   for (const Anchor& an : model.anchors) {

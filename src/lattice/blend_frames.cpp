@@ -62,23 +62,27 @@ Vec3 material_velocity(const BodyKinematics& b, const Vec3& p_W) {
 
 }  // namespace
 
+namespace {
+constexpr int kFirstTranslateId = 3 + kBlendSteps - 1;
+constexpr int kFirstNeckId = kFirstTranslateId + kBlendSteps;
+constexpr int kLiftId = kFirstNeckId + kBlendSteps;  // level kLowestBlendLevel
+}  // namespace
+
 BodyId blend_body(int k) {
-  if (k <= 0) return BodyId::kSkull;
+  if (k < 0) return static_cast<BodyId>(kLiftId);
+  if (k == 0) return BodyId::kSkull;
   if (k >= kBlendSteps) return BodyId::kMandible;
   return static_cast<BodyId>(2 + k);
 }
 
-int blend_level(BodyId body) {
+std::optional<int> blend_level(BodyId body) {
   const int id = static_cast<int>(body);
   if (body == BodyId::kSkull) return 0;
   if (body == BodyId::kMandible) return kBlendSteps;
   if (id >= 3 && id < 3 + kBlendSteps - 1) return id - 2;
-  return -1;
+  if (id == kLiftId) return kLowestBlendLevel;
+  return std::nullopt;
 }
-
-namespace {
-constexpr int kFirstTranslateId = 3 + kBlendSteps - 1;
-}  // namespace
 
 BodyId translate_body(int k) {
   return static_cast<BodyId>(kFirstTranslateId + std::clamp(k, 1, kBlendSteps) - 1);
@@ -91,10 +95,6 @@ int translate_level(BodyId body) {
   }
   return -1;
 }
-
-namespace {
-constexpr int kFirstNeckId = kFirstTranslateId + kBlendSteps;
-}  // namespace
 
 BodyId neck_body(int k) {
   return static_cast<BodyId>(kFirstNeckId + std::clamp(k, 1, kBlendSteps) - 1);
@@ -150,7 +150,8 @@ void complete_blend_frames(AllBodyKinematics& bodies, const Vec3& p_SP) {
   const Vec3 q_W = S.X_WB * q_S;
   const Vec3 q_dot_S = R_WS.transpose() * (material_velocity(M, q_W) - material_velocity(S, q_W));
   const Vec3 d_S = q_S - p_SP;
-  for (int k = 1; k < kBlendSteps; ++k) {
+  for (int k = kLowestBlendLevel; k < kBlendSteps; ++k) {
+    if (k == 0) continue;  // the skull
     const double w = static_cast<double>(k) / kBlendSteps;
     // X_SB: p -> R_w (p - p_P) + p_P + w d with R_w = exp(w phi); its angular velocity
     // in S is J_l(w phi) (w phi'), its origin o = p_P - R_w p_P + w d moves at

@@ -24,8 +24,10 @@ const char* body_name(BodyId body) {
                                            "neck_4_of_8", "neck_5_of_8", "neck_6_of_8",
                                            "neck_7_of_8", "neck_8_of_8"};
   static_assert(sizeof(kNeckNames) / sizeof(kNeckNames[0]) == kBlendSteps);
-  const int k = blend_level(body);
+  const int k = blend_level(body).value_or(0);
   if (k > 0 && k < kBlendSteps) return kBlendNames[k - 1];
+  if (k < 0) return "blend_minus_1_of_8";
+  static_assert(kLowestBlendLevel == -1);
   const int t = translate_level(body);
   if (t > 0) return kTranslateNames[t - 1];
   const int n = neck_level(body);

@@ -69,8 +69,8 @@ FaceSkinParams read_params(const JsonReader& r, const Vec3& gravity) {
   p.harmonic_lower_w = r.number("harmonic_lower_w", p.harmonic_lower_w, Range::kNonNegative);
   if (p.harmonic_lower_w > 1.0) r.at("harmonic_lower_w").fail("must be in [0, 1]");
   p.lip_weights = r.vec3("lip_weights", p.lip_weights);
-  if (!(p.lip_weights.minCoeff() >= 0.0 && p.lip_weights.maxCoeff() <= 1.0)) {
-    r.at("lip_weights").fail("each weight (upper lip, corner, lower lip) must be in [0, 1]");
+  if (!(p.lip_weights.minCoeff() >= kLowestMandibleWeight && p.lip_weights.maxCoeff() <= 1.0)) {
+    r.at("lip_weights").fail("each weight (upper lip, corner, lower lip) must be in [-0.125, 1]");
   }
   p.modiolus_radius_m = r.number("modiolus_radius_m", p.modiolus_radius_m, Range::kNonNegative);
   p.modiolus_edge_scale = r.number("modiolus_edge_scale", p.modiolus_edge_scale, Range::kPositive);

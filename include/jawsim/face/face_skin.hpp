@@ -50,6 +50,11 @@ enum class BlendField {
   kHarmonic,  ///< harmonic (discrete Laplace) between the skull-held and the jaw-held nodes
 };
 
+/// The lowest mandible weight an inner point can have: the lift frame's
+/// (blend_frames.hpp), kLowestBlendLevel / kBlendSteps = -1/8.
+inline constexpr double kLowestMandibleWeight =
+    static_cast<double>(kLowestBlendLevel) / kBlendSteps;
+
 struct FaceSkinParams {
   double thickness_m = 0.008;              ///< inner layer depth below the outer, m, > 0
   double density_kg_m3 = 1050.0;           ///< soft tissue, kg/m^3, > 0 (node mass = rho t A / 3)

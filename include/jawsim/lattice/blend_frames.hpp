@@ -47,14 +47,17 @@
 
 #include "jawsim/lattice/body.hpp"
 
+#include <optional>
+
 namespace jawsim {
 
-/// The body carrying weight k / kBlendSteps, k in [0, kBlendSteps]: the skull for
-/// k = 0, the mandible for k = kBlendSteps, a blend frame between.
+/// The body carrying weight k / kBlendSteps, k in [kLowestBlendLevel, kBlendSteps]: the
+/// skull for k = 0, the mandible for k = kBlendSteps, a blend frame between, and the
+/// lift frame (w < 0, turning and gliding against the jaw) below.
 BodyId blend_body(int k);
 /// Blend level k of a body from blend_body (0 for the skull, kBlendSteps for the
-/// mandible), -1 for the world.
-int blend_level(BodyId body);
+/// mandible, kLowestBlendLevel for the lift frame); none for any other body.
+std::optional<int> blend_level(BodyId body);
 
 /// The translating frame of weight k / kBlendSteps, k in [1, kBlendSteps] (body ids
 /// after the turning blend frames).

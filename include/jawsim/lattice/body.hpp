@@ -26,7 +26,10 @@ enum class BodyId : int { kWorld = 0, kSkull = 1, kMandible = 2 };
 /// Intervals between the skull (blend weight 0) and the mandible (1): kBlendSteps - 1
 /// blend frames lie between them (blend_frames.hpp).
 inline constexpr int kBlendSteps = 8;
-inline constexpr int kBodyCount = 3 + (kBlendSteps - 1) + 2 * kBlendSteps;
+/// The lowest blend level: one frame at w = -1 / kBlendSteps turns the other way, for
+/// the upper lip's lift as the mouth opens wide (FaceSkinParams::lip_weights).
+inline constexpr int kLowestBlendLevel = -1;
+inline constexpr int kBodyCount = 3 + (kBlendSteps - 1) + 2 * kBlendSteps - kLowestBlendLevel;
 
 /// Scene-file name of a body ("world", "skull", "mandible"; "blend_K_of_8" for blend
 /// frame K, which scene files cannot name).
