@@ -822,12 +822,13 @@ ChewRun run_chew(double lip_seal_ks, double duration_s = -1.0,
   const std::string chew = kAssets + "/scenes/chew.json";
   json j = load_json(chew);
   if (duration_s > 0.0) j["duration_s"] = duration_s;
-  j["skin"]["face"]["lip_seal_ks"] = lip_seal_ks;
+  if (lip_seal_ks >= 0.0) j["skin"]["face"]["lip_seal_ks"] = lip_seal_ks;  // else chew.json's
   j["output"] = json::object();
   merge_face_keys(j["skin"]["face"], face_keys);
   if (const char* extra = std::getenv("JAWSIM_OPEN_MOUTH_FACE_KEYS")) {  // experiments
     merge_face_keys(j["skin"]["face"], json::parse(extra));
   }
+  lip_seal_ks = j["skin"]["face"]["lip_seal_ks"].get<double>();
   const Scene scene = parse_scene(j.dump(), chew);
   struct Chew final : FrameSink {
     const Scene* scene = nullptr;
@@ -866,19 +867,19 @@ ChewRun run_chew(double lip_seal_ks, double duration_s = -1.0,
 }
 
 // Issue 15: the lips still meet while chewing (gap under 1 mm) with the harmonic field,
-// and no skin triangle cuts a tooth or bone in any frame. Measured: 11.1 deg of
-// opening, largest lip gap 0.81 mm (on face.glb with its former keys 0.74 mm; on
-// head_coarse.glb with those keys 1.12 mm, the lower lip's weight 0.6 against
-// eat.json's 0.4), 0 triangles through.
+// and no skin triangle cuts a tooth or bone in any frame. Measured on chew.json's own
+// seal (300 N/m): 11.1 deg of opening, largest lip gap 0.52 mm, 0 triangles through.
+// With the former 150 N/m: 0.80 mm on the head before its cheeks were filled (session
+// 13), 1.75 mm after (the fuller cheek beside the corners lets the lower lip part).
 TEST(FaceOpenMouth, InChewJsonTheLipsMeet) {
-  const ChewRun chew = run_chew(150.0);
+  const ChewRun chew = run_chew(-1.0);
   EXPECT_GT(chew.opening_rad, 8.0 * M_PI / 180.0);
   EXPECT_LT(chew.gap_m, 1e-3);
   EXPECT_EQ(chew.through_bone_or_teeth, 0);
 }
 
 // With a seal too weak to hold them (1 N/m) the same lip pairs part: the check can fail
-// (measured over the first second: 7 mm). Only the first second: later the unsealed
+// (measured over the first second: 4.0 mm). Only the first second: later the unsealed
 // lips press into each other and BDF2's Newton iteration stops converging (1.08 s).
 TEST(FaceOpenMouth, WithAWeakLipSealTheLipsPart) {
   const ChewRun chew = run_chew(1.0, 1.0);

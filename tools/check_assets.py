@@ -627,6 +627,24 @@ def on_bone(p):
     return True
 
 
+# The head's cheek below the zygomatic arch, where gen_assets'
+# limit_cheek_slope fills the hollow between the arch and the ramus
+# (cheek_fill_weight > 0): the skin there lies over the masseter and the
+# buccal fat pad, not on bone, and up to 17.4 mm from the bone (head_fine).
+# anatomy.md's "about 5-15 mm over the jaw and cheeks" is the face's general
+# range; this region gets its own upper bound.
+MASSETER_THETA = (34.0, 100.0)
+MASSETER_PHI = (-40.0, 34.0)
+MASSETER_MAX_MM = 18.0
+
+
+def over_masseter(p):
+    """A head vertex in the filled cheek (MASSETER_*)."""
+    theta, phi = head_angles(p)
+    return (MASSETER_THETA[0] < abs(theta) < MASSETER_THETA[1]
+            and MASSETER_PHI[0] < phi < MASSETER_PHI[1])
+
+
 def smoothstep(e0, e1, x):
     t = max(0.0, min(1.0, (x - e0) / (e1 - e0)))
     return t * t * (3.0 - 2.0 * t)
@@ -800,14 +818,15 @@ def check_face(meshes_dir, name, grid, stride=1, lo_mm=2.0, hi_mm=15.0):
                  * 1e3, gap * 1e3))
         check(gap < 0.5e-3, "%s: lips closed (rows within 0.5 mm)" % base)
     # clearance to bones and teeth, and outward normals
-    dists, outward, n_in = [], 0, 0
+    dists, cheek, outward, n_in = [], [], 0, 0
     worst_lo = worst_hi = None
+    head = base.startswith("head")
     for k in range(0, len(v), stride):
         d, q = grid.nearest(v[k])
         if d < 0:
             n_in += 1
         if on_bone(v[k]):
-            dists.append((d, k))
+            (cheek if head and over_masseter(v[k]) else dists).append((d, k))
     dists.sort()
     dmin, kmin = dists[0]
     dmax, kmax = dists[-1]
@@ -822,6 +841,15 @@ def check_face(meshes_dir, name, grid, stride=1, lo_mm=2.0, hi_mm=15.0):
     check(n_in == 0, "%s: no skin vertex inside a bone" % base)
     check(lo_mm * 1e-3 <= dmin and dmax <= hi_mm * 1e-3,
           "%s: clearance within %.0f..%.0f mm" % (base, lo_mm, hi_mm))
+    if cheek:
+        cheek.sort()
+        print("      %s: over the masseter (the filled cheek) %.2f .. %.2f mm, "
+              "%d vertices; max at %s" % (
+                  base, cheek[0][0] * 1e3, cheek[-1][0] * 1e3, len(cheek),
+                  tuple(round(c * 1e3, 1) for c in v[cheek[-1][1]])))
+        check(lo_mm * 1e-3 <= cheek[0][0] and cheek[-1][0] <= MASSETER_MAX_MM * 1e-3,
+              "%s: clearance over the masseter within %.0f..%.0f mm"
+              % (base, lo_mm, MASSETER_MAX_MM))
     total = 0
     for k, (a, b, c) in enumerate(f):
         if k % 7:

@@ -1109,6 +1109,7 @@ def head_envelope(bones):
     close_grid(grid, ENVELOPE_CLOSING)
     limit_vertical_slope(grid, ENVELOPE_MAX_SLOPE_DEG)
     limit_slope_round_back(grid)
+    limit_cheek_slope(grid)
     upper_smooth(grid, ENVELOPE_SMOOTH_ROUNDS, ENVELOPE_SMOOTH_PASSES)
     for _ in range(ENVELOPE_FINAL_PASSES):
         smooth_grid(grid)
@@ -1227,6 +1228,54 @@ def limit_slope_round_back(grid):
                         best = max(best, grid.val[j][grid.col(ii)] * f)
                 out[j][i] = grid.val[j][i] + w * (best - grid.val[j][i])
         grid.val = out
+
+
+CHEEK_MAX_SLOPE_DEG = 45.0             # head: the cheek below the arch
+CHEEK_THETA = (40.0, 55.0)             #   from this azimuth back (deg)
+
+
+def cheek_fill_weight(theta, phi):
+    """Where limit_cheek_slope applies (0..1): the side of the face from
+    CHEEK_THETA back to the ear, below the zygomatic arch and above the
+    jaw line. It starts behind the mouth's corner region (the corners are at
+    17 deg, the modiolus reaches about 35 deg). Blended in over 30-45 or
+    34-50 deg instead, the fuller cheek beside the corners cost eat.json's
+    fixed BDF2 step at t = 1.25 s more than its 30 Newton iterations (the
+    run stopped there), and on a lip seal of 150 N/m it let chew.json's
+    sealed lips part by 1.75 mm (0.8 mm without the fill)."""
+    at = abs(theta)
+    return (smoothstep(CHEEK_THETA[0], CHEEK_THETA[1], at)
+            * (1.0 - smoothstep(88.0, 100.0, at))
+            * (1.0 - smoothstep(26.0, 34.0, phi))
+            * smoothstep(-40.0, -25.0, phi))
+
+
+def limit_cheek_slope(grid):
+    """Below the cheek bones the skin does not step in under the zygomatic
+    arch as the bone does: the masseter, the buccal fat pad and the parotid
+    fill the hollow between the arch and the ramus, so the cheek falls from
+    the cheek bone to the jaw line as one slope. The bone alone, under the
+    general 70 deg slope limit, gave a shelf: on the head at 60-70 deg of
+    azimuth the skin's radius jumped from 64-74 mm to 90-96 mm between 25
+    and 30 deg of elevation, a 14 mm step out over 17 mm of height. The same
+    raising as limit_vertical_slope with CHEEK_MAX_SLOPE_DEG, hanging only
+    from the rows above, blended in by cheek_fill_weight. The filled hollow
+    lies up to 17 mm over the bone (check_assets: over the masseter)."""
+    lam = math.tan(math.radians(CHEEK_MAX_SLOPE_DEG)) * math.radians(grid.step)
+    reach = int(1.0 / lam) + 1
+    out = [row[:] for row in grid.val]
+    for j in range(grid.np):
+        for i in range(grid.nt):
+            theta, phi = grid.angles(i, j)
+            w = cheek_fill_weight(theta, phi)
+            if w <= 0.0:
+                continue
+            best = grid.val[j][i]
+            for k in range(1, reach):
+                if j + k < grid.np:
+                    best = max(best, grid.val[j + k][i] * (1.0 - lam * k))
+            out[j][i] = grid.val[j][i] + w * (best - grid.val[j][i])
+    grid.val = out
 
 
 def filter_grid(grid, k, op):
