@@ -729,9 +729,9 @@ TEST(FaceOpenMouth, OnTheHeadBoneContactKeepsTheSkinOutOfTheMandible) {
 // bundled head", eighth pass), and on its former face (face.glb, chew.json's former keys): no
 // edge strained more than 0.6, at most 2 % of the edges more than 0.3, no triangle
 // turned over, the face above the eyes within 1 mm, and each corner moving inward
-// (toward the midline) and down. Measured on the head: 0.37, 0.17 %, 0, 0.83 mm; left
-// corner (24.7, -35.0, 80.7) -> (22.1, -48.5, 75.8) mm; on face.glb: 0.56, 1.22 %, 0,
-// 0.77 mm, (22.1, -53.4, 74.3) mm.
+// (toward the midline) and down. Measured on the head, with the upper lip lifted
+// (session 13): 0.48, 0.05 %, 0, 0.65 mm; left corner (24.7, -35.0, 80.7) -> (21.1,
+// -46.2, 77.1) mm; on face.glb: 0.56, 1.22 %, 0, 0.77 mm, (22.1, -53.4, 74.3) mm.
 TEST(FaceOpenMouth, AtFullGapeTheMouthCornersStretchLikeSkin) {
   for (const OpenMouth* p : {&open_mouth_eat(), &open_mouth_face()}) {
     const OpenMouth& o = *p;

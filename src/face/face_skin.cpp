@@ -208,6 +208,8 @@ void add_anchor_pair(FaceSkin& skin, int i, int j, const FaceSkinParams& p, doub
     skin.model.anchors.push_back(Anchor{i, body, skin.inner_W[j], rest, share * scale * p.anchor_ks,
                                         share * scale * p.anchor_kd});
   };
+  // The translating and neck frames have no level below 0: a negative weight's share on
+  // them stays on the skull (no skin under the mandible has one).
   const auto translating = [](int level) {
     return level <= 0 ? BodyId::kSkull : translate_body(level);
   };

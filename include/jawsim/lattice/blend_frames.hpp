@@ -26,6 +26,12 @@
 /// so its sagitta is r theta^2 / (8 kBlendSteps^2), 85 um at r = 10 cm and 38 deg with
 /// 8 steps. Anchors therefore stay plain springs to points fixed in one body.
 ///
+/// The lift frame, at w = kLowestBlendLevel / kBlendSteps = -1/8: the same X_SB(w) with
+/// w < 0, an eighth of the jaw's turn and glide the other way. A point of the upper lip
+/// on it rises (and comes a little forward) as the mouth opens, which stands for the
+/// lip's levator muscles: on weights in [0, 1] alone the corners, carried down with the
+/// jaw, drag the upper lip over the incisors (README, "Teeth in the open mouth").
+///
 /// Translating frames (the skin under the mandible, FaceSkinParams::chin_translate_m):
 /// every frame above turns about the hinge, so skin under the chin or on the neck given
 /// a weight w > 0 swings back with the jaw into the neck (on the closed head at 38 deg
