@@ -1194,7 +1194,7 @@ def limit_vertical_slope(grid, max_deg):
     grid.val = out
 
 
-NAPE_MAX_SLOPE_DEG = 35.0
+NAPE_MAX_SLOPE_DEG = 50.0
 
 
 def limit_slope_round_back(grid):
@@ -1204,7 +1204,10 @@ def limit_slope_round_back(grid):
     shallower angle, applied in both grid directions, and only below the
     hinge axis (phi < 20 deg) and behind the ramus (|theta| > 80 deg).
     Only rows above raise a row (the neck's radius grows downward as
-    1 / cos(phi) and must not lift the head)."""
+    1 / cos(phi) and must not lift the head). At 35 deg (until session 13)
+    the fillet stood out of the head as a roll round the back, at the
+    height of the ear lobes, above the neck: seen in profile a ring; at
+    50 deg the occiput curves into the nape."""
     lam = math.tan(math.radians(NAPE_MAX_SLOPE_DEG)) * math.radians(grid.step)
     reach = int(1.0 / lam) + 1
     for _ in range(1):
