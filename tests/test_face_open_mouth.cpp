@@ -13,6 +13,7 @@
 #include "jawsim/scene/scene.hpp"
 
 #include "former_eat_integrator.hpp"
+#include "test_render_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -239,8 +240,7 @@ struct OpenMouth {
 };
 
 // Pixels of the default front view (480 x 360) where teeth show: where a render with the
-// teeth differs from one without (the depth test leaves every other pixel identical:
-// same draw list otherwise, deterministic rasteriser).
+// teeth differs from one without.
 long visible_teeth_pixels(const Scene& scene, const SkinState& s, const Iso3& X_WM) {
   const JawGeometry& g = *scene.jaw->geometry;
   render::FaceBones bones{g.skull, g.upper_teeth, g.mandible, g.lower_teeth, {}};
@@ -249,12 +249,7 @@ long visible_teeth_pixels(const Scene& scene, const SkinState& s, const Iso3& X_
   without.show_teeth = false;
   render::FaceRenderer a(bones, render::skin_geometry(*scene.face), with);
   render::FaceRenderer b(bones, render::skin_geometry(*scene.face), without);
-  const render::Image ia = a.render(s.x_W, X_WM), ib = b.render(s.x_W, X_WM);
-  long differ = 0;
-  for (int y = 0; y < ia.height; ++y)
-    for (int x = 0; x < ia.width; ++x)
-      differ += !std::equal(ia.pixel(x, y), ia.pixel(x, y) + 3, ib.pixel(x, y));
-  return differ;
+  return render::testing::differing_pixels(a.render(s.x_W, X_WM), b.render(s.x_W, X_WM));
 }
 
 // The corners: on each side (x < 0, x > 0) the node nearest a mouth corner.

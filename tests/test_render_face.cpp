@@ -10,6 +10,8 @@
 #include "jawsim/render/png_io.hpp"
 #include "jawsim/render/video.hpp"
 
+#include "test_render_support.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -195,13 +197,8 @@ long visible_bone_pixels(const FaceSkin& skin, FaceView view) {
   without.show_skull = without.show_mandible = false;
   FaceRenderer a(bones(), skin_geometry(skin), with);
   FaceRenderer b(bones(), skin_geometry(skin), without);
-  const Image ia = a.render(skin.initial.x_W, Iso3::Identity());
-  const Image ib = b.render(skin.initial.x_W, Iso3::Identity());
-  long differ = 0;
-  for (int y = 0; y < ia.height; ++y)
-    for (int x = 0; x < ia.width; ++x)
-      differ += !std::equal(ia.pixel(x, y), ia.pixel(x, y) + 3, ib.pixel(x, y));
-  return differ;
+  return testing::differing_pixels(a.render(skin.initial.x_W, Iso3::Identity()),
+                                   b.render(skin.initial.x_W, Iso3::Identity()));
 }
 
 // Issue 15: with the mouth closed no skull or mandible pixel is visible on the closed

@@ -633,7 +633,7 @@ def on_bone(p):
 # buccal fat pad, not on bone, and up to 17.4 mm from the bone (head_fine).
 # anatomy.md's "about 5-15 mm over the jaw and cheeks" is the face's general
 # range; this region gets its own upper bound.
-MASSETER_THETA = (34.0, 100.0)
+MASSETER_THETA = (40.0, 100.0)  # gen_assets' CHEEK_THETA[0] on
 MASSETER_PHI = (-40.0, 34.0)
 MASSETER_MAX_MM = 18.0
 

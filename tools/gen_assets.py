@@ -1197,40 +1197,45 @@ def limit_vertical_slope(grid, max_deg):
 NAPE_MAX_SLOPE_DEG = 50.0
 
 
+def raise_to_slope(grid, max_deg, weight, sideways):
+    """The raising of limit_vertical_slope with max_deg, hanging only from
+    the rows above (and, with sideways, from the columns either side),
+    blended in by weight(theta, phi) in 0..1: a node moves the fraction w of
+    the way up to the highest radius the slope allows below its neighbours."""
+    lam = math.tan(math.radians(max_deg)) * math.radians(grid.step)
+    reach = int(1.0 / lam) + 1
+    out = [row[:] for row in grid.val]
+    for j in range(grid.np):
+        for i in range(grid.nt):
+            w = weight(*grid.angles(i, j))
+            if w <= 0.0:
+                continue
+            best = grid.val[j][i]
+            for k in range(1, reach):
+                f = 1.0 - lam * k
+                if j + k < grid.np:            # hangs from what is above
+                    best = max(best, grid.val[j + k][i] * f)
+                if sideways:
+                    for ii in (i - k, i + k):
+                        best = max(best, grid.val[j][grid.col(ii)] * f)
+            out[j][i] = grid.val[j][i] + w * (best - grid.val[j][i])
+    grid.val = out
+
+
 def limit_slope_round_back(grid):
     """Below the ears and behind them the skin does not follow the bone's
     ledges at all: from the occiput and the mastoids it falls to the neck in
-    a gentle fillet.  The same raising as limit_vertical_slope with a
-    shallower angle, applied in both grid directions, and only below the
+    a gentle fillet.  raise_to_slope with a shallower angle than
+    limit_vertical_slope, in both grid directions, and only below the
     hinge axis (phi < 20 deg) and behind the ramus (|theta| > 80 deg).
     Only rows above raise a row (the neck's radius grows downward as
     1 / cos(phi) and must not lift the head). At 35 deg (until session 13)
     the fillet stood out of the head as a roll round the back, at the
     height of the ear lobes, above the neck: seen in profile a ring; at
     50 deg the occiput curves into the nape."""
-    lam = math.tan(math.radians(NAPE_MAX_SLOPE_DEG)) * math.radians(grid.step)
-    reach = int(1.0 / lam) + 1
-    for _ in range(1):
-        out = [row[:] for row in grid.val]
-        for j in range(grid.np):
-            theta0, phi = grid.angles(0, j)
-            if phi > 20.0:
-                continue
-            for i in range(grid.nt):
-                theta = grid.angles(i, j)[0]
-                w = smoothstep(80.0, 100.0, abs(theta)) * (
-                    1.0 - smoothstep(5.0, 20.0, phi))
-                if w <= 0.0:
-                    continue
-                best = grid.val[j][i]
-                for k in range(1, reach):
-                    f = 1.0 - lam * k
-                    if j + k < grid.np:        # hangs from what is above
-                        best = max(best, grid.val[j + k][i] * f)
-                    for ii in (i - k, i + k):
-                        best = max(best, grid.val[j][grid.col(ii)] * f)
-                out[j][i] = grid.val[j][i] + w * (best - grid.val[j][i])
-        grid.val = out
+    raise_to_slope(grid, NAPE_MAX_SLOPE_DEG,
+                   lambda theta, phi: smoothstep(80.0, 100.0, abs(theta))
+                   * (1.0 - smoothstep(5.0, 20.0, phi)), sideways=True)
 
 
 CHEEK_MAX_SLOPE_DEG = 45.0             # head: the cheek below the arch
@@ -1260,25 +1265,11 @@ def limit_cheek_slope(grid):
     the cheek bone to the jaw line as one slope. The bone alone, under the
     general 70 deg slope limit, gave a shelf: on the head at 60-70 deg of
     azimuth the skin's radius jumped from 64-74 mm to 90-96 mm between 25
-    and 30 deg of elevation, a 14 mm step out over 17 mm of height. The same
-    raising as limit_vertical_slope with CHEEK_MAX_SLOPE_DEG, hanging only
-    from the rows above, blended in by cheek_fill_weight. The filled hollow
-    lies up to 17 mm over the bone (check_assets: over the masseter)."""
-    lam = math.tan(math.radians(CHEEK_MAX_SLOPE_DEG)) * math.radians(grid.step)
-    reach = int(1.0 / lam) + 1
-    out = [row[:] for row in grid.val]
-    for j in range(grid.np):
-        for i in range(grid.nt):
-            theta, phi = grid.angles(i, j)
-            w = cheek_fill_weight(theta, phi)
-            if w <= 0.0:
-                continue
-            best = grid.val[j][i]
-            for k in range(1, reach):
-                if j + k < grid.np:
-                    best = max(best, grid.val[j + k][i] * (1.0 - lam * k))
-            out[j][i] = grid.val[j][i] + w * (best - grid.val[j][i])
-    grid.val = out
+    and 30 deg of elevation, a 14 mm step out over 17 mm of height.
+    raise_to_slope with CHEEK_MAX_SLOPE_DEG, hanging only from the rows
+    above, blended in by cheek_fill_weight. The filled hollow lies up to
+    17 mm over the bone (check_assets: over the masseter)."""
+    raise_to_slope(grid, CHEEK_MAX_SLOPE_DEG, cheek_fill_weight, sideways=False)
 
 
 def filter_grid(grid, k, op):
