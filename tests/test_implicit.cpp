@@ -866,5 +866,45 @@ TEST(Implicit, AdaptiveRetriesAFailedNewtonWithASmallerStep) {
   EXPECT_GE(integ.stats().linear_solves, integ.stats().newton_iterations);
 }
 
+// One backward Euler step of the compressed strut (StaticNewton's fixture) from rest on
+// the line: its velocity solves m v = h F(h v), F the net upward force. The clamped matrix
+// sees the strut's side stiffness as ka = 5 N/m where the exact one has 1 N/m, so modified
+// Newton on even a new clamped matrix contracts at 1 - (m + h^2 1) / (m + h^2 5) = 0.80 per
+// iteration and needs about 150 iterations to 1e-15 m. After the first slow rate the step
+// must switch to the exact matrix (positive definite here: m + h^2 1 > 0) and converge
+// in a few, to the root of the scalar equation.
+TEST(Implicit, SlowClampedContractionSwitchesToTheExactMatrix) {
+  const Strut strut;
+  const double h = 0.05;
+  const SkinModel model = strut.model();
+  SkinState s;
+  s.x_W = Eigen::VectorXd::Zero(3);
+  s.v_W = Eigen::VectorXd::Zero(3);
+  IntegratorConfig c = implicit_config(Method::kBackwardEuler, h);
+  c.newton_max_iterations = 12;
+  Integrator integ(model, c);
+  integ.reset(s);
+  const AdvanceResult r = integ.advance_to(s, StaticBodies{}, h);
+  ASSERT_TRUE(r.ok()) << r.reason;
+  // 8 here (2 clamped, then the exact matrix at the third iterate); clamped only, the
+  // step fails its 12.
+  EXPECT_LE(integ.stats().newton_iterations, 10);
+  EXPECT_LE(integ.stats().factorizations, 4);
+  // The step's end height y = h v: the root of m y / h^2 - F(y), by bisection.
+  double lo = -1e-2, hi = 0.0;
+  auto g = [&](double y) { return strut.m * y / (h * h) - strut.residual(y); };
+  ASSERT_LT(g(lo), 0.0);
+  ASSERT_GT(g(hi), 0.0);
+  for (int it = 0; it < 200; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (g(mid) < 0.0 ? lo : hi) = mid;
+  }
+  const double y1 = 0.5 * (lo + hi);
+  EXPECT_LT(y1, -1e-4);
+  EXPECT_NEAR(s.x_W[1], y1, 1e-13);
+  EXPECT_NEAR(s.v_W[1], y1 / h, 1e-11);
+  EXPECT_NEAR(s.x_W[0], 0.0, 1e-15);
+}
+
 }  // namespace
 }  // namespace jawsim

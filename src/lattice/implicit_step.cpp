@@ -71,6 +71,25 @@
 // matrix every iteration (assembly costs about a force evaluation): full, inexact
 // Newton. A matrix made at the current iterate that finds no descent fails the attempt.
 //
+// The exact matrix, once per attempt (as rest mode's static solve does): modified Newton
+// on a matrix A~ converges at the rate of the largest |1 - lambda| of A~^-1 A, and the
+// clamp drops the compressed springs' negative transverse stiffness, so near buckling
+// (a compressed edge whose A has an eigenvalue near 0) even a new clamped matrix
+// contracts at a rate near 1. When an accepted full step contracts slower than
+// kSlowDynamicRate, the next matrix is the exact A = M + gamma D + gamma^2 K at the
+// iterate, which Newton converges on quadratically, wherever it is positive definite
+// (the mass term M usually makes it so); where it is not, a clamped one. Measured on
+// eat_and_chew_face.json (the coarse head) with broad gonion and zygion pads: its step at
+// t = 0.35 s (the neck's free edge under the chin, compressed as the jaw starts to open)
+// contracted at 0.73 and then 0.97 on a new clamped matrix and failed its 30 iterations
+// at eta |dx| = 1.1 tolerances; with the exact matrix from the first slow rate it
+// converges in 5 (on the committed head the same step took 16 iterations, now 9). Over
+// that whole scene on the committed head: 803 -> 721 iterations, 116 -> 134
+// factorizations, the same CPU; chew.json is unchanged (110 and 4), and chew.json on
+// face_fine.glb takes 241 iterations and 88 factorizations instead of 269 and 72 at
+// about the same CPU (36 against 38 s). The exact matrix's first step is not judged by
+// the reuse rule: it came from a matrix of another kind, so it shows no rate.
+//
 // Error estimate (adaptive): Milne's device, the corrector against an explicit
 // predictor of the same order. Backward Euler against x_n + h v_n (explicit Euler):
 // their local errors are +h^2 x''/2 and -h^2 x''/2, so err = (x+ - x_pred) / 2. BDF2
@@ -101,6 +120,7 @@ constexpr double kNodeGuard = 3.0;               // no node's remaining error ab
 constexpr double kMaxPredictedIterations = 4.0;  // beyond: refactor (the reuse rule)
 constexpr int kSecantPairs = 5;                  // L-BFGS pairs on a factorization
 constexpr double kSlowStaticRate = 0.5;          // static: slower fresh clamped steps try exact K
+constexpr double kSlowDynamicRate = 0.6;         // dynamic: slower steps try the exact A once
 // Static solves keep an old K while it predicts at most this many more iterations. A
 // static iteration costs a solve, a force and an energy evaluation (about 1.5 ms on the
 // default face) and a factorization 13 to 22 ms, so a chord iteration that still
@@ -266,8 +286,11 @@ bool Integrator::implicit_attempt_once(const SkinState& state, const BodyMotion&
   const bool cheap_matrix = w.matrix.kind() == LinearSolverKind::kCg;
   bool fresh = false;
   bool rate_of_new_matrix = false;  // the next rate measured is a new matrix's first
-  auto refactor_here = [&]() {
-    if (!newton_refactor(1.0, gamma, gamma * gamma, w.x_new.data(), w.v_new.data())) {
+  bool exact_tried = false;         // the attempt made its one exact matrix
+  bool exact_unjudged = false;      // ... and has not measured its rate yet
+  double last_full_norm = 0.0;      // the last full step's scaled increment
+  auto refactor_here = [&](bool exact = false) {
+    if (!newton_refactor(1.0, gamma, gamma * gamma, w.x_new.data(), w.v_new.data(), exact)) {
       why = format("the Newton matrix is not positive definite at t = %.9g s (h = %.3g s)", t1, h);
       return false;
     }
@@ -459,7 +482,7 @@ bool Integrator::implicit_attempt_once(const SkinState& state, const BodyMotion&
     const double norm = alpha * full_norm;
     fresh = false;      // the iterate moved
     if (alpha < 1.0) {  // damped: far from the solution, no rate to estimate
-      norm_previous = 0.0;
+      norm_previous = last_full_norm = 0.0;
       if (!refactor_here()) return false;
       continue;
     }
@@ -469,10 +492,27 @@ bool Integrator::implicit_attempt_once(const SkinState& state, const BodyMotion&
       finish(eta);
       return true;
     }
+    // The rate over the last two full steps, whatever matrices took them (the reuse
+    // rule below may make a new clamped one at every iteration, so norm_previous,
+    // reset with each, would never show a rate that even new clamped matrices share).
+    const double rate = last_full_norm > 0.0 ? norm / last_full_norm : 0.0;
+    last_full_norm = norm;
     norm_previous = norm;
-    // Next iteration's matrix: CG always takes a new one; an old factorization is
-    // replaced when its rate predicts more iterations than a factorization costs.
-    if (cheap_matrix) {
+    // Next iteration's matrix: CG always takes a new one; a rate slower than
+    // kSlowDynamicRate gets the exact matrix once; an old factorization is replaced when
+    // its rate predicts more iterations than a factorization costs.
+    const bool judge_matrix = !exact_unjudged;
+    exact_unjudged = false;
+    if (!cheap_matrix && !exact_tried && rate > kSlowDynamicRate) {
+      exact_tried = true;
+      norm_previous = 0.0;  // a new matrix, a new rate
+      use_secants = false;  // nothing left for pairs to learn on the exact matrix
+      exact_unjudged = refactor_here(/*exact=*/true);
+      if (!exact_unjudged && !refactor_here()) return false;
+    } else if (!judge_matrix) {
+      // The exact matrix's first step says nothing of its rate (the step from a matrix
+      // of another kind): it is kept for one more, unless its increment grows (above).
+    } else if (cheap_matrix) {
       if (!refactor_here()) return false;
     } else if (predicted_iterations(eta, norm) -
                    predicted_iterations(w.theta_new / (1.0 - w.theta_new), norm) >
