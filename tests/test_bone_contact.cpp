@@ -331,12 +331,16 @@ TEST(BoneContact, OffByDefaultAndTheHeadAtRestIsUntouched) {
   const Scene off = parse_scene(eat_with("../meshes/head.glb", json::object()).dump(), file);
   EXPECT_TRUE(off.skin->bone_contact.empty());
   const Scene on = parse_scene(
-      eat_with("../meshes/head.glb", {{"bone_contact", {{"ks_N_m", 2000}}}}).dump(), file);
+      eat_with("../meshes/head.glb", {{"bone_contact", {{"ks_N_m", 2000}, {"margin_m", 0.0045}}}})
+          .dump(),
+      file);
   const BoneContact& c = on.skin->bone_contact;
   EXPECT_EQ(c.pieces.size(), 40u);
-  // A few nodes lie inside a piece grown by the margin at rest, where a piece's hull
-  // fills a concave spot of the bone beside the molars and over the ramus (measured 45
-  // pairs): they are left out of that piece, so the rest state is the same.
+  // With a margin of 4.5 mm a few nodes lie inside a piece grown by it at rest, where a
+  // piece's hull fills a concave spot of the bone beside the molars and over the ramus
+  // (measured 42 pairs; at eat.json's 2.5 mm none since session 14's smoothing of the
+  // side of the face, 45 before): they are left out of that piece, so the rest state is
+  // the same.
   std::printf("head.glb: %zu of %d nodes tested against %zu pieces, %d pairs left out at rest\n",
               c.nodes.size(), on.skin->node_count(), c.pieces.size(), c.excluded_at_rest);
   EXPECT_GT(c.excluded_at_rest, 0);
@@ -352,14 +356,19 @@ TEST(BoneContact, OffByDefaultAndTheHeadAtRestIsUntouched) {
 }
 
 // The pairs left out at rest are a warning only when they are many (over 2 % of the
-// tested nodes: pieces too coarse or a margin too wide for the skin); eat.json's few, in
-// concave spots of the bone, are not.
+// tested nodes: pieces too coarse or a margin too wide for the skin). eat.json has none
+// (its skin at rest is at least its 2.5 mm margin clear of every piece); a few are not a
+// warning either (OffByDefaultAndTheHeadAtRestIsUntouched: 42 at 4.5 mm).
 TEST(BoneContact, ManyNodesInsideAPieceAtRestAreAWarning) {
   const std::string file = kAssets + "/scenes/eat.json";
   const Scene eat = load_scene(file);
   EXPECT_FALSE(eat.skin->bone_contact.empty());
-  EXPECT_GT(eat.skin->bone_contact.excluded_at_rest, 0);
+  EXPECT_EQ(eat.skin->bone_contact.excluded_at_rest, 0);
   EXPECT_TRUE(eat.warnings.empty()) << eat.warnings.front();
+  const Scene few = parse_scene(
+      eat_with("../meshes/head.glb", {{"bone_contact", {{"margin_m", 0.0045}}}}).dump(), file);
+  EXPECT_GT(few.skin->bone_contact.excluded_at_rest, 0);
+  EXPECT_TRUE(few.warnings.empty()) << few.warnings.front();
   const Scene wide = parse_scene(
       eat_with("../meshes/head.glb", {{"bone_contact", {{"margin_m", 0.008}}}}).dump(), file);
   const int left_out = wide.skin->bone_contact.excluded_at_rest;

@@ -1431,11 +1431,11 @@ def head_tissue_thickness(theta, phi):
     t -= 0.0010 * bump(at, 14.0) * bump(abs(phi - 44.5), 6.0)   # glabella
     t += 0.0052 * bump(at, 9.0) * bump(abs(phi - 10.0), 6.0)    # philtrum
     t += 0.0060 * bump(at, 16.0) * bump(abs(phi + 18.0), 9.0)   # pogonion
-    t += 0.0058 * bump(ang_dist(theta, phi, math.copysign(84.0, theta),
-                                -22.0), 14.0)                    # gonion
-    t += 0.0052 * bump(ang_dist(theta, phi, math.copysign(ZYGION_DIR[0],
+    t += GONION_PAD[0] * bump(ang_dist(theta, phi, math.copysign(84.0, theta),
+                                -22.0), GONION_PAD[1])           # gonion
+    t += ZYGION_PAD[0] * bump(ang_dist(theta, phi, math.copysign(ZYGION_DIR[0],
                                                           theta),
-                                ZYGION_DIR[1]), 12.0)            # zygion
+                                ZYGION_DIR[1]), ZYGION_PAD[1])   # zygion
     # over the jaw joint: the condyle glides 10 mm forward onto the articular
     # eminence at a wide gape, under the skin in front of the tragus
     t += TMJ_PAD * bump(ang_dist(theta, phi, math.copysign(87.0, theta),
@@ -1452,6 +1452,13 @@ def head_tissue_thickness(theta, phi):
     return t
 
 
+# The tissue added over the jaw angle and the zygomatic arch for the landmark
+# depths: (m, radius in deg). Broad and low, so that they read as the fullness of
+# the masseter and the parotid and of the cheek over the arch, not as lumps (until
+# session 14: 5.8 mm over 14 deg and 5.2 mm over 12 deg, round lumps below the ear
+# and on the arch in the three-quarter view).
+GONION_PAD = (0.0045, 26.0)
+ZYGION_PAD = (0.0040, 22.0)
 TMJ_PAD = 0.005                        # extra tissue over the jaw joint (m)
 HEAD_SOCKET_FILL = 0.0015              # tissue filling the orbit round the eye (m)
 ZYGION_DIR = (73.6, 33.7)              # (theta, phi) deg of the zygion
@@ -1478,6 +1485,62 @@ def skin_radius_grid(env, thickness=None):
             factor = min(2.0, math.sqrt(1.0 + tan2))
             skin.val[j][i] = r + thickness(theta, phi) * factor
     return skin
+
+
+SIDE_BLUR_HALF = 5        # side of the face: box half width (grid cells, 1 deg)
+SIDE_BLUR_PASSES = 3      #   three passes: about a Gaussian of sigma 5.5 deg
+SIDE_MIN_TISSUE = 0.0045  #   never closer than this to the bone envelope (m)
+
+
+def side_weight(theta, phi):
+    """Where smooth_side_of_face applies (0..1): the face from beside the nose
+    and the mouth back to the ear and from the jaw line up to the temples;
+    not over the eyes, the ears, the lips or the nose, whose shapes are
+    modelled."""
+    at = abs(theta)
+    w = (smoothstep(12.0, 24.0, at) * (1.0 - smoothstep(100.0, 115.0, at))
+         * smoothstep(-45.0, -32.0, phi) * (1.0 - smoothstep(32.0, 44.0, phi)))
+    for et, ep in EYE_DIRS:
+        w *= 1.0 - bump(ang_dist(theta, phi, et, ep), 22.0)
+    u = math.hypot((at - EAR[0]) / (1.4 * EAR[2]), (phi - EAR[1]) / (1.3 * EAR[3]))
+    w *= 1.0 - bump(u, 1.0)                                           # ear
+    w *= 1.0 - bump(at, MOUTH_CORNER + 8.0) * bump(abs(phi), 18.0)   # lips
+    w *= 1.0 - bump(at, 16.0) * smoothstep(0.0, 8.0, phi)            # nose
+    return w
+
+
+def box_blur(val, nt, np_, k, wrap):
+    """Separable running mean over a (2k+1)^2 window (theta wrapped or
+    clamped, phi clamped)."""
+    def col(i):
+        return i % nt if wrap else min(nt - 1, max(0, i))
+    w = [[sum(row[col(i + d)] for d in range(-k, k + 1)) / (2 * k + 1)
+          for i in range(nt)] for row in val]
+    return [[sum(w[min(np_ - 1, max(0, j + d))][i] for d in range(-k, k + 1))
+             / (2 * k + 1) for i in range(nt)] for j in range(np_)]
+
+
+def smooth_side_of_face(skin, env):
+    """Head only: the skin of the cheeks, the jaw angle and the temples drapes
+    over the bone's relief instead of following it. Soft tissue (the
+    buccinator, the buccal fat pad, the masseter, the parotid) fills the
+    hollows between the maxilla, the zygomatic arch and the ramus, so the
+    face is smooth there at the scale of a few centimetres. The skin radius
+    is blended, by side_weight, toward its low-pass (SIDE_BLUR_*), held at
+    least SIDE_MIN_TISSUE outside the bone envelope. Without it (until
+    session 14) the skin showed a knob beside each mouth corner (at 48 deg of
+    azimuth, on the ridge between the hollow behind the last molars and the
+    ramus, 163 1/m of curvature, visible on the silhouette from the front),
+    grooves below the cheek bones and a groove from the nose wing to the jaw."""
+    low = skin.val
+    for _ in range(SIDE_BLUR_PASSES):
+        low = box_blur(low, skin.nt, skin.np, SIDE_BLUR_HALF, skin.wrap)
+    for j in range(skin.np):
+        for i in range(skin.nt):
+            w = side_weight(*skin.angles(i, j))
+            if w > 0.0:
+                target = max(low[j][i], env.val[j][i] + SIDE_MIN_TISSUE)
+                skin.val[j][i] += w * (target - skin.val[j][i])
 
 
 class FaceSheet:
@@ -2059,6 +2122,7 @@ def write_heads(out, bones, resolutions):
         + FRAME_NOTE))
     env = head_envelope([as_float_mesh(b) for b in bones])
     skin = skin_radius_grid(env, head_tissue_thickness)
+    smooth_side_of_face(skin, env)
     for name, n_theta in resolutions:
         sheet = build_head(skin, n_theta)
         header = ["jawsim head skin (outer layer): closed over the head, "
