@@ -738,6 +738,20 @@ double drawn_share(const render::Image& a) {
   return double(drawn) / (640.0 * 390.0);
 }
 
+/// Share of a window's pixels (given as in mean_difference) in the mouth cavity's dark red:
+/// red under 90 and over twice the green and the blue (lit skin is pale, its red about 1.2
+/// of its green; the background, the bones and the teeth are grey).
+double cavity_share(const render::Image& a, double x0, double x1, double y0, double y1) {
+  const int W = 640, H = 390;
+  long dark_red = 0, n = 0;
+  for (int y = int(y0 * H); y < int(y1 * H); ++y)
+    for (int x = int(x0 * W); x < int(x1 * W); ++x, ++n) {
+      const std::uint8_t* p = a.pixel(x, y);
+      dark_red += p[0] < 90 && p[0] > 12 && p[0] > 2 * p[1] && p[0] > 2 * p[2];
+    }
+  return double(dark_red) / double(n);
+}
+
 TEST_F(ExportCli, TheViewerShowsTheMouthOpenInChromium) {
   const fs::path page = eat_run() / kViewerHtml;
   const render::Image closed = screenshot(page, "t=0", dir_ / "closed.png");
@@ -760,6 +774,33 @@ TEST_F(ExportCli, TheViewerShowsTheMouthOpenInChromium) {
   EXPECT_GT(mean_difference(open, bones, 0.42, 0.58, 0.20, 0.35), 5.0);
   std::printf("drawn %.2f / %.2f, mean difference mouth %.1f, forehead %.2f\n", drawn_share(closed),
               drawn_share(open), mouth, forehead);
+}
+
+// eat.json on the closed coarse head (the skin's inside is behind the open mouth) over its
+// first second, to the full 38 deg gape: through the open mouth the skin's inside shows as
+// the dark red mouth cavity the offscreen renderer draws, not lit like its outside (as it
+// was, pale, before the viewer drew it so); closed, none of it shows.
+TEST_F(ExportCli, TheViewerDrawsTheHeadsInsideAsTheMouthCavity) {
+  json j = testing::load_json(std::string(JAWSIM_SOURCE_ASSETS) + "/scenes/eat.json");
+  const std::string meshes = std::string(JAWSIM_SOURCE_ASSETS) + "/meshes/";
+  for (auto& [name, file] : j["jaw"]["meshes"].items())
+    file = meshes + fs::path(file.get<std::string>()).filename().string();
+  j["skin"]["face"]["mesh"] = meshes + "head_coarse.glb";
+  j["skin"]["face"]["eyes"] = meshes + "eyes.obj";
+  j["duration_s"] = 1.0;
+  j["fps"] = 10;
+  const fs::path out = dir_ / "head";
+  const Outcome r = jawsim("run '" + write_scene("head.json", j).string() +
+                           "' --no-render --gltf --out '" + out.string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const render::Image closed = screenshot(out / kViewerHtml, "t=0", dir_ / "head_closed.png");
+  const render::Image open = screenshot(out / kViewerHtml, "t=1", dir_ / "head_open.png");
+  const double cavity_open = cavity_share(open, 0.42, 0.58, 0.60, 0.82);
+  const double cavity_closed = cavity_share(closed, 0.42, 0.58, 0.60, 0.82);
+  std::printf("mouth window in the cavity's dark red: open %.3f, closed %.3f\n", cavity_open,
+              cavity_closed);
+  EXPECT_GT(cavity_open, 0.05);
+  EXPECT_LT(cavity_closed, 0.005);
 }
 
 }  // namespace
