@@ -756,6 +756,44 @@ def check_landmark_depths(meshes_dir, name):
               % (name, lm, depth, table, LANDMARK_TOLERANCE_MM))
 
 
+# Smooth where a face is smooth: on the side of head.obj's face (azimuth 30-85 deg from the
+# generator's ray centre, elevation -30..20 deg: the cheeks and the jaw angle, clear of the
+# eyes, ears, lips and nose) no vertex may be sharper than this, as estimated by the
+# umbrella operator: (p - mean of its neighbours) . r / h^2, r the outward ray, h the mean
+# edge length (about the mean curvature 1/R on a regular grid). Before session 14's
+# smoothing a knob beside each mouth corner reached 167 1/m (R = 6 mm); now 58.
+SIDE_CURVATURE_MAX = 100.0  # 1/m, head.obj
+
+
+def check_side_smoothness(meshes_dir, name):
+    """The sharpest convex vertex on the side of the face against
+    SIDE_CURVATURE_MAX."""
+    v, f = read_obj_merged(os.path.join(meshes_dir, name + ".obj"))
+    neighbours = [set() for _ in v]
+    for tri in f:
+        for k in range(3):
+            a, b = tri[k], tri[(k + 1) % 3]
+            neighbours[a].add(b)
+            neighbours[b].add(a)
+    worst, where = 0.0, None
+    for i, p in enumerate(v):
+        theta, phi = head_angles(p)
+        if not (30.0 <= abs(theta) <= 85.0 and -30.0 <= phi <= 20.0) or not neighbours[i]:
+            continue
+        nb = neighbours[i]
+        mean = [sum(v[j][k] for j in nb) / len(nb) for k in range(3)]
+        r = sub(p, (0.0, -0.035, 0.0))
+        h = sum(norm(sub(p, v[j])) for j in nb) / len(nb)
+        c = dot(sub(p, mean), r) / norm(r) / (h * h)
+        if c > worst:
+            worst, where = c, p
+    print("      %s: sharpest convex vertex on the side of the face %.0f 1/m at "
+          "(%.1f, %.1f, %.1f) mm" % (name, worst, where[0] * 1e3, where[1] * 1e3,
+                                     where[2] * 1e3))
+    check(worst <= SIDE_CURVATURE_MAX,
+          "%s: side of the face no sharper than %.0f 1/m" % (name, SIDE_CURVATURE_MAX))
+
+
 def check_face(meshes_dir, name, grid, stride=1, lo_mm=2.0, hi_mm=15.0):
     """Face sheet checks: see the module docstring (item 5)."""
     path = os.path.join(meshes_dir, name + ".obj")
@@ -1114,6 +1152,8 @@ def main():
             v, f, regions = check_face(m, name, grid, stride)
             check_glb(m, name, v, f, regions)
             check_landmark_depths(m, name)
+            if name == "head":
+                check_side_smoothness(m, name)
             check_eyes_in_head(m, name, eyes, band=name != "head_coarse")
     print("assets: %d passed, %d failed" % (len(PASSES), len(FAILURES)))
     return 1 if FAILURES else 0
