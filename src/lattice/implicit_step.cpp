@@ -83,8 +83,8 @@
 // t = 0.35 s (the neck's free edge under the chin, compressed as the jaw starts to open)
 // contracted at 0.73 and then 0.97 on a new clamped matrix and failed its 30 iterations
 // at eta |dx| = 1.1 tolerances; with the exact matrix from the first slow rate it
-// converges in 5 (on the committed head the same step took 16 iterations, now 9). Over
-// that whole scene on the committed head: 803 -> 721 iterations, 116 -> 134
+// converges in 5 (on session 13's head the same step took 16 iterations, now 9). Over
+// that whole scene on session 13's head: 803 -> 721 iterations, 116 -> 134
 // factorizations, the same CPU; chew.json is unchanged (110 and 4), and chew.json on
 // face_fine.glb takes 241 iterations and 88 factorizations instead of 269 and 72 at
 // about the same CPU (36 against 38 s). The exact matrix's first step is not judged by
