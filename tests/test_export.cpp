@@ -275,6 +275,16 @@ Outcome shell(const std::string& cmd) {
 /// build of this binary and shared by the tests of all its processes (ctest runs each
 /// test in its own): the folder's name carries the binary's modification time and size,
 /// and run_scene moves a complete folder into place atomically.
+const std::string kBundledMeshes = std::string(JAWSIM_SOURCE_ASSETS) + "/meshes/";
+
+/// eat.json with its jaw meshes named by absolute path, so that it runs from anywhere.
+json eat_json_with_bundled_meshes() {
+  json j = testing::load_json(std::string(JAWSIM_SOURCE_ASSETS) + "/scenes/eat.json");
+  for (auto& [name, file] : j["jaw"]["meshes"].items())
+    file = kBundledMeshes + fs::path(file.get<std::string>()).filename().string();
+  return j;
+}
+
 const fs::path& eat_run() {
   static const fs::path dir = [] {
     struct stat st {};
@@ -291,13 +301,10 @@ const fs::path& eat_run() {
       if (name.rfind("export_eat_", 0) == 0 && name.find(key) == std::string::npos)
         fs::remove_all(e.path(), ec);
     }
-    const std::string meshes = std::string(JAWSIM_SOURCE_ASSETS) + "/meshes/";
-    json j = testing::load_json(std::string(JAWSIM_SOURCE_ASSETS) + "/scenes/eat.json");
-    for (auto& [name, file] : j["jaw"]["meshes"].items())
-      file = meshes + fs::path(file.get<std::string>()).filename().string();
+    json j = eat_json_with_bundled_meshes();
     j["skin"]["face"] = testing::former_eat_face();  // the face's keys, not the head's
-    j["skin"]["face"]["mesh"] = meshes + "face_coarse.glb";
-    j["skin"]["face"]["eyes"] = meshes + "eyes.obj";  // skull-fixed eyeballs (issue 15)
+    j["skin"]["face"]["mesh"] = kBundledMeshes + "face_coarse.glb";
+    j["skin"]["face"]["eyes"] = kBundledMeshes + "eyes.obj";  // skull-fixed eyeballs (issue 15)
     const fs::path scene_file =
         tmp / ("jawsim_test_export_eat_" + key + "_" + std::to_string(::getpid()) + ".json");
     std::ofstream(scene_file) << j.dump();
@@ -781,12 +788,9 @@ TEST_F(ExportCli, TheViewerShowsTheMouthOpenInChromium) {
 // the dark red mouth cavity the offscreen renderer draws, not lit like its outside (as it
 // was, pale, before the viewer drew it so); closed, none of it shows.
 TEST_F(ExportCli, TheViewerDrawsTheHeadsInsideAsTheMouthCavity) {
-  json j = testing::load_json(std::string(JAWSIM_SOURCE_ASSETS) + "/scenes/eat.json");
-  const std::string meshes = std::string(JAWSIM_SOURCE_ASSETS) + "/meshes/";
-  for (auto& [name, file] : j["jaw"]["meshes"].items())
-    file = meshes + fs::path(file.get<std::string>()).filename().string();
-  j["skin"]["face"]["mesh"] = meshes + "head_coarse.glb";
-  j["skin"]["face"]["eyes"] = meshes + "eyes.obj";
+  json j = eat_json_with_bundled_meshes();
+  j["skin"]["face"]["mesh"] = kBundledMeshes + "head_coarse.glb";
+  j["skin"]["face"]["eyes"] = kBundledMeshes + "eyes.obj";
   j["duration_s"] = 1.0;
   j["fps"] = 10;
   const fs::path out = dir_ / "head";

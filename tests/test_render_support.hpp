@@ -174,10 +174,9 @@ inline std::pair<double, Eigen::Vector2d> silhouette(const Image& img, const Eig
   return {area, area > 0.0 ? Eigen::Vector2d(sum / area) : sum};
 }
 
-/// Largest channel difference between a pixel and an RGB colour in [0, 1], in 1/255.
-// Pixels where two renders of the same size differ in any channel. With one draw list
-// that differs by a single mesh, on a deterministic rasteriser, these are exactly the
-// pixels where that mesh is visible (the depth test leaves every other pixel identical).
+/// Pixels where two renders of the same size differ in any channel. With one draw list
+/// that differs by a single mesh, on a deterministic rasteriser, these are exactly the
+/// pixels where that mesh is visible (the depth test leaves every other pixel identical).
 inline long differing_pixels(const Image& a, const Image& b) {
   long n = 0;
   for (int y = 0; y < a.height; ++y)
@@ -186,6 +185,7 @@ inline long differing_pixels(const Image& a, const Image& b) {
   return n;
 }
 
+/// Largest channel difference between a pixel and an RGB colour in [0, 1], in 1/255.
 inline double channel_error(const Image& img, int x, int y, const Eigen::Vector3d& rgb) {
   const std::uint8_t* p = img.pixel(x, y);
   double e = 0.0;

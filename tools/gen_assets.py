@@ -1273,7 +1273,8 @@ def limit_cheek_slope(grid):
 
 
 def filter_grid(grid, k, op):
-    """Separable running max/min over a (2k+1)^2 window (borders clamped)."""
+    """Separable running op (max, min, mean) over a (2k+1)^2 window (theta
+    wrapped or clamped, the window cut at the phi borders)."""
     rows = []
     for row in grid.val:
         rows.append([op([row[grid.col(ii)] for ii in range(i - k, i + k + 1)])
@@ -1509,17 +1510,6 @@ def side_weight(theta, phi):
     return w
 
 
-def box_blur(val, nt, np_, k, wrap):
-    """Separable running mean over a (2k+1)^2 window (theta wrapped or
-    clamped, phi clamped)."""
-    def col(i):
-        return i % nt if wrap else min(nt - 1, max(0, i))
-    w = [[sum(row[col(i + d)] for d in range(-k, k + 1)) / (2 * k + 1)
-          for i in range(nt)] for row in val]
-    return [[sum(w[min(np_ - 1, max(0, j + d))][i] for d in range(-k, k + 1))
-             / (2 * k + 1) for i in range(nt)] for j in range(np_)]
-
-
 def smooth_side_of_face(skin, env):
     """Head only: the skin of the cheeks, the jaw angle and the temples drapes
     over the bone's relief instead of following it. Soft tissue (the
@@ -1532,9 +1522,11 @@ def smooth_side_of_face(skin, env):
     azimuth, on the ridge between the hollow behind the last molars and the
     ramus, 163 1/m of curvature, visible on the silhouette from the front),
     grooves below the cheek bones and a groove from the nose wing to the jaw."""
-    low = skin.val
+    blurred = Grid(skin.t0, skin.p0, skin.step, skin.nt, skin.np, 0.0, skin.wrap)
+    blurred.val = skin.val
     for _ in range(SIDE_BLUR_PASSES):
-        low = box_blur(low, skin.nt, skin.np, SIDE_BLUR_HALF, skin.wrap)
+        filter_grid(blurred, SIDE_BLUR_HALF, lambda xs: sum(xs) / len(xs))
+    low = blurred.val
     for j in range(skin.np):
         for i in range(skin.nt):
             w = side_weight(*skin.angles(i, j))
