@@ -151,6 +151,12 @@ TEST(RestMode, NodeFollowsItsMovingAnchorFrameByFrame) {
 // iteration limit. It failed at 0.7 s while an old factorization's full step that lowered
 // the force but raised the energy was dropped and then recomputed, unchanged, until the
 // limit (27 of the frame's 50 iterations).
+//
+// And it does so on few factorizations. Through the opening the neck's edge and the
+// lower lip lie in flat valleys of the energy near buckling, where every positive
+// definite K gives a step that lowers the energy while the largest force stays flat:
+// an old K's such steps are taken (slow descent, solve_static), one solve each. Before
+// that, each was dropped for a new K: 97 factorizations to 0.75 s (now 46).
 TEST(RestMode, NewtonConvergesEveryFrameOfEatJsonsOpening) {
   std::ifstream in(std::string(JAWSIM_SOURCE_ASSETS) + "/scenes/eat.json");
   nlohmann::json j = nlohmann::json::parse(in);
@@ -168,6 +174,7 @@ TEST(RestMode, NewtonConvergesEveryFrameOfEatJsonsOpening) {
     EXPECT_TRUE(rec.rests[k].converged) << "frame " << k << ": " << rec.rests[k].steps
                                         << " iterations, " << rec.rests[k].max_force_N << " N";
   }
+  EXPECT_LE(r.stats.factorizations, 70) << r.stats.newton_iterations << " iterations";
 }
 
 }  // namespace

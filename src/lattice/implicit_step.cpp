@@ -128,6 +128,11 @@ constexpr double kSlowDynamicRate = 0.6;         // dynamic: slower steps try th
 // chew.json then takes 2 factorizations and 8 iterations instead of 3 and 4.
 constexpr double kMaxPredictedStaticIterations = 8.0;
 constexpr int kExactShifts = 4;  // static: exact K, then 3 shifts, then clamped
+// Static solves take an old K's full step that raises the largest force but lowers the
+// energy by at least this share of its linear prediction -f . dx (Armijo), and keep K
+// for at most kMaxSlowStaticSteps such steps in a row (solve_static says why).
+constexpr double kStaleDescent = 0.1;
+constexpr int kMaxSlowStaticSteps = 20;
 
 // Iterations of a geometric decrease at the rate theta that take a quantity from
 // `excess` times its tolerance down to it: log(excess) / log(1 / theta).
@@ -713,6 +718,19 @@ void Integrator::start_static_solve(SkinState& state) {
 // but raises the energy, the step is dropped and K is made at the current point, with the
 // line search. Each frame starts from the last two frames' equilibria carried with the
 // anchor bodies and extrapolated (start_static_solve).
+//
+// Slow descent on an old K. Near buckling (eat.json's neck edge and lower lip while the
+// jaw opens) the energy has a flat or negatively curved valley: the exact K is
+// indefinite, and every positive definite matrix (clamped, or exact plus a shift) gives
+// steps that lower the energy steadily while the largest force stays flat, until the
+// iterate leaves the valley and Newton converges in two or three. Any such matrix's
+// step is a descent direction (slope -f . K^-1 f < 0), so an old K's full step that
+// lowers the energy by kStaleDescent of its linear prediction is taken even though the
+// force did not fall (Armijo's condition, which makes the iteration converge), and K is
+// kept for up to kMaxSlowStaticSteps such steps: one solve each (about 3 ms on head.glb)
+// instead of a factorization (about 30). eat.json's 91 frames
+// (rest mode, head.glb, 1e-4 N): 312 -> 198 factorizations, 499 -> 509 iterations,
+// 13.8 -> 9.1 s CPU, every frame converged.
 RelaxResult Integrator::solve_static(SkinState& state, const BodyMotion& bodies,
                                      const RelaxConfig& config) {
   ImplicitWorkspace& w = implicit();
@@ -742,6 +760,7 @@ RelaxResult Integrator::solve_static(SkinState& state, const BodyMotion& bodies,
   // tenfold per failed factorization from a millionth of the stiffest omega^2.
   const double mu_start = 1e-6 * w.omega2_bound;
   double mu = 0.0;
+  int slow_steps = 0;    // slow descent steps taken in a row on the current K
   bool shifted = false;  // the factorization is the exact K + shift M, shift > 0
   for (;;) {
     if (!std::isfinite(res.max_force_N)) {
@@ -760,14 +779,15 @@ RelaxResult Integrator::solve_static(SkinState& state, const BodyMotion& bodies,
     }
     const bool fresh = !w.factor_valid;
     if (fresh) {
+      slow_steps = 0;
       // The exact Hessian once the clamped one was seen to converge slowly; where it is
       // not positive definite (a compressed region near buckling), the exact one
-      // shifted by s M, s = 1e-9, 1e-8, 1e-7 of the stiffest omega^2 (Levenberg-
+      // shifted by s M, s = 1e-3, 1e-2, 1e-1 of the stiffest omega^2 (Levenberg-
       // Marquardt: its step still descends and keeps the exact curvature elsewhere);
-      // else the clamped K (regularized if need be). On eat.json's 91 frames: clamped
-      // only, 480 iterations and a frame not converged; exact or clamped, 241 and 125
-      // factorizations (40 of them exact ones that failed); with the shifts, the
-      // hand-back below and the energy test, 180 and 51.
+      // else the clamped K (regularized if need be). On eat.json's 91 frames (then on
+      // face.glb, 38494c8): clamped only, 480 iterations and a frame not converged; exact or
+      // clamped, 241 and 125 factorizations (40 of them exact ones that failed); with
+      // the shifts, a hand-back to the clamped K and the energy test, 180 and 51.
       bool exact_ok = false;
       shifted = false;
       if (w.static_exact) {
@@ -813,9 +833,13 @@ RelaxResult Integrator::solve_static(SkinState& state, const BodyMotion& bodies,
           std::isfinite(f1) && iterations_to_tolerance(f1 / config.force_tol_N, f1 / f0) <=
                                    kMaxPredictedStaticIterations;
       bool taken = false;
-      if (std::isfinite(f1) && f1 < f0) {
+      if (std::isfinite(f1)) {
         const double e1 = potential_energy(model_, ws_.bodies, w.x_new.data());
-        if (e1 <= e0 + e_roundoff) {
+        const bool falls = f1 < f0 && e1 <= e0 + e_roundoff;
+        const double slope = -w.force.dot(w.delta);  // < 0: K is positive definite
+        const bool descends = !falls && slope < 0.0 && e1 <= e0 + kStaleDescent * slope;
+        if (descends) w.factor_valid = ++slow_steps <= kMaxSlowStaticSteps;
+        if (falls || descends) {
           state.x_W.swap(w.x_new);
           w.force.swap(w.rhs);
           res.max_force_N = f1;
