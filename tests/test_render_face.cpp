@@ -285,6 +285,71 @@ TEST(FaceRender, OnTheHeadTheEyesShowThroughTheLidsAndCatchTheLight) {
   EXPECT_GE(glint.bright_right, 2);
 }
 
+// How far a curve y(x) (one value per column) strays from the least-squares
+// polynomial of degree 6 in x, px.
+double off_smooth_fit(const std::vector<double>& y) {
+  const int n = static_cast<int>(y.size());
+  Eigen::MatrixXd A(n, 7);
+  Eigen::VectorXd b(n);
+  for (int k = 0; k < n; ++k) {
+    const double u = 2.0 * k / (n - 1) - 1.0;
+    for (int j = 0; j < 7; ++j) A(k, j) = std::pow(u, j);
+    b[k] = y[k];
+  }
+  return (b - A * A.colPivHouseholderQr().solve(b)).cwiseAbs().maxCoeff();
+}
+
+// The vermilion border is a smooth curve, not a staircase along the triangles' edges.
+// Lip pixels are where a render with the lip colour differs from one without (by more
+// than 24/255 in a channel); per column the upper border is the topmost lip pixel and
+// the lower border the lowest. Over the middle 80 % of the mouth each border of the lip
+// ellipse is close to a polynomial of degree 6 in x: it may stray from the
+// least-squares one by at most 1 px (pixel rounding and the ellipse's steepening ends).
+// The lip colour blended per vertex (before) made a staircase along the rows of the
+// head's 3 mm triangles, 3.0 (upper) and 2.5 px (lower) off the fit; now 0.8 and 0.7.
+TEST(FaceRender, OnTheHeadTheLipsBorderIsSmooth) {
+  FaceRenderOptions with;
+  with.width = 1200;
+  with.height = 900;
+  FaceRenderOptions without = with;
+  without.colour_lips = false;
+  FaceRenderer a(bones(), skin_geometry(head_skin()), with);
+  FaceRenderer b(bones(), skin_geometry(head_skin()), without);
+  const Image ia = a.render(head_skin().initial.x_W, Iso3::Identity());
+  const Image ib = b.render(head_skin().initial.x_W, Iso3::Identity());
+  auto is_lip = [&](int x, int y) {
+    const std::uint8_t *p = ia.pixel(x, y), *q = ib.pixel(x, y);
+    int d = 0;
+    for (int k = 0; k < 3; ++k) d = std::max(d, std::abs(int(p[k]) - int(q[k])));
+    return d > 24;
+  };
+  std::vector<int> top(static_cast<std::size_t>(ia.width), -1), bottom = top;
+  int x_min = ia.width, x_max = -1;
+  for (int x = 0; x < ia.width; ++x) {
+    for (int y = 0; y < ia.height; ++y) {
+      if (!is_lip(x, y)) continue;
+      if (top[x] < 0) top[x] = y;
+      bottom[x] = y;
+    }
+    if (top[x] >= 0) x_min = std::min(x_min, x), x_max = std::max(x_max, x);
+  }
+  ASSERT_GT(x_max - x_min, 60) << "the lips span " << x_max - x_min << " px";
+  const int inset = (x_max - x_min) / 10;
+  std::vector<double> upper, lower;
+  for (int x = x_min + inset; x <= x_max - inset; ++x) {
+    ASSERT_GE(top[x], 0) << "column " << x << " has no lip pixel";
+    upper.push_back(top[x]);
+    lower.push_back(bottom[x]);
+  }
+  const double off_upper = off_smooth_fit(upper), off_lower = off_smooth_fit(lower);
+  std::printf(
+      "lips %d px wide; the borders stray up to %.2f (upper) and %.2f px (lower) from "
+      "a smooth fit\n",
+      x_max - x_min, off_upper, off_lower);
+  EXPECT_LE(off_upper, 1.0);
+  EXPECT_LE(off_lower, 1.0);
+}
+
 // Sample pictures for people (not checked): JAWSIM_RENDER_SAMPLES=DIR ctest -R Samples.
 TEST(FaceRender, WritesSamplesWhenAsked) {
   const char* dir = std::getenv("JAWSIM_RENDER_SAMPLES");

@@ -75,10 +75,10 @@ std::vector<std::pair<double, std::vector<int>>> boundary_loops(
 
 }  // namespace
 
-std::vector<float> lip_weights(const Eigen::VectorXd& rest_x_W,
-                               const std::vector<std::array<int, 3>>& triangles) {
+std::vector<float> lip_field(const Eigen::VectorXd& rest_x_W,
+                             const std::vector<std::array<int, 3>>& triangles) {
   const int n = static_cast<int>(rest_x_W.size() / 3);
-  std::vector<float> w(static_cast<std::size_t>(n), 0.0f);
+  std::vector<float> w(static_cast<std::size_t>(n), kNoLip);
   auto loops = boundary_loops(rest_x_W, triangles);
   if (loops.size() < 2) return w;
   const auto& mouth = std::min_element(loops.begin(), loops.end())->second;
@@ -94,8 +94,15 @@ std::vector<float> lip_weights(const Eigen::VectorXd& rest_x_W,
     const double s = (p.x() - c.x()) / a;
     const double dy = p.y() - c.y();
     const double d = dy / (dy > 0.0 ? 0.36 * a : 0.42 * a);
-    w[i] = static_cast<float>(1.0 - smoothstep(0.75, 1.0, s * s + d * d));
+    w[i] = static_cast<float>(std::min(s * s + d * d, static_cast<double>(kNoLip)));
   }
+  return w;
+}
+
+std::vector<float> lip_weights(const Eigen::VectorXd& rest_x_W,
+                               const std::vector<std::array<int, 3>>& triangles) {
+  std::vector<float> w = lip_field(rest_x_W, triangles);
+  for (float& q : w) q = static_cast<float>(1.0 - smoothstep(kLipEdges[0], kLipEdges[1], q));
   return w;
 }
 
@@ -143,7 +150,7 @@ struct FaceRenderer::Impl {
   Camera camera;
   Eigen::AlignedBox3d rest_box_W;
   std::vector<float> lip;
-  std::vector<Eigen::Vector3f> skin_colours;
+  std::vector<float> lip_q;  // lip_field per skin node
   std::vector<Vec3> inner_now_W;
   std::vector<DrawMesh> draw_list;
   std::vector<TriangleMesh> tongue{tongue_mesh()};
@@ -172,14 +179,15 @@ void FaceRenderer::Impl::check_sizes() const {
   }
 }
 
-// Skin colour per node, blended toward the lip colour by the lip weight.
+// The lip field per node (lip_field), which the skin's fragments turn into the lip
+// colour's share, and the lip weight per node that follows from it.
 void FaceRenderer::Impl::colour_skin() {
   const auto n = static_cast<std::size_t>(skin.rest_x_W.size() / 3);
-  lip = opt.colour_lips ? lip_weights(skin.rest_x_W, skin.triangles) : std::vector<float>(n, 0.f);
-  skin_colours.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    skin_colours[i] = (1.0f - lip[i]) * opt.colours.skin + lip[i] * opt.colours.lips;
-  }
+  lip_q =
+      opt.colour_lips ? lip_field(skin.rest_x_W, skin.triangles) : std::vector<float>(n, kNoLip);
+  lip.resize(n);
+  for (std::size_t i = 0; i < n; ++i)
+    lip[i] = static_cast<float>(1.0 - smoothstep(kLipEdges[0], kLipEdges[1], lip_q[i]));
 }
 
 void FaceRenderer::Impl::add_bones(const std::vector<TriangleMesh>& meshes,
@@ -226,7 +234,9 @@ void FaceRenderer::Impl::add_inner_layer(const Iso3& X_WM) {
 void FaceRenderer::Impl::add_skin(const Eigen::VectorXd& x_W) {
   DrawMesh d = mesh_view(x_W, skin.triangles);
   d.colour << opt.colours.skin, opt.skin_alpha;
-  d.vertex_colours = skin_colours.data();
+  d.vertex_mix_field = lip_q.data();
+  d.mix_colour = opt.colours.lips;
+  d.mix_edges = Eigen::Vector2f(static_cast<float>(kLipEdges[0]), static_cast<float>(kLipEdges[1]));
   d.style = opt.skin_style;
   d.skin = opt.skin_style == MeshStyle::kOpaque;
   draw_list.push_back(d);

@@ -73,6 +73,8 @@
   X(glRenderbufferStorageMultisample) \
   X(glShaderSource)                   \
   X(glUniform1i)                      \
+  X(glUniform2fv)                     \
+  X(glUniform3fv)                     \
   X(glUniformMatrix4fv)               \
   X(glUseProgram)                     \
   X(glVertexAttribPointer)            \
@@ -149,6 +151,8 @@ void load_gl();
   ::jawsim::render::detail::g_gl.glRenderbufferStorageMultisample
 #define glShaderSource ::jawsim::render::detail::g_gl.glShaderSource
 #define glUniform1i ::jawsim::render::detail::g_gl.glUniform1i
+#define glUniform2fv ::jawsim::render::detail::g_gl.glUniform2fv
+#define glUniform3fv ::jawsim::render::detail::g_gl.glUniform3fv
 #define glUniformMatrix4fv ::jawsim::render::detail::g_gl.glUniformMatrix4fv
 #define glUseProgram ::jawsim::render::detail::g_gl.glUseProgram
 #define glVertexAttribPointer ::jawsim::render::detail::g_gl.glVertexAttribPointer

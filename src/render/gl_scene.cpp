@@ -35,16 +35,19 @@ constexpr const char* kVertexShader = R"(#version 330 core
 layout(location = 0) in vec3 a_p_M;
 layout(location = 1) in vec3 a_n_M;
 layout(location = 2) in vec4 a_rgba;
+layout(location = 3) in float a_mix;
 uniform mat4 u_X_CM;  // camera from mesh; rigid, so its 3x3 part also maps normals
 uniform mat4 u_P;     // clip from camera
 out vec3 v_p_C;
 out vec3 v_n_C;
 out vec4 v_rgba;
+centroid out float v_mix;
 void main() {
   vec4 p_C = u_X_CM * vec4(a_p_M, 1.0);
   v_p_C = p_C.xyz;
   v_n_C = mat3(u_X_CM) * a_n_M;
   v_rgba = a_rgba;
+  v_mix = a_mix;
   gl_Position = u_P * p_C;
 }
 )";
@@ -53,20 +56,26 @@ constexpr const char* kFragmentShader = R"(#version 330 core
 in vec3 v_p_C;
 in vec3 v_n_C;
 in vec4 v_rgba;
+centroid in float v_mix;
 uniform int u_shaded;
+uniform int u_mix_on;     // DrawMesh::vertex_mix_field given
+uniform vec3 u_mix_rgb;   // DrawMesh::mix_colour
+uniform vec2 u_mix_edges; // DrawMesh::mix_edges
 out vec4 o_rgba;
 const vec3 kKey = vec3(-0.3578, 0.4600, 0.8126);   // unit(-0.35, 0.45, 0.795)
 const vec3 kFill = vec3(0.7276, -0.1819, 0.6614);  // unit(0.6, -0.15, 0.545)
 void main() {
+  vec4 base = v_rgba;
+  if (u_mix_on != 0) base.rgb = mix(u_mix_rgb, base.rgb, smoothstep(u_mix_edges.x, u_mix_edges.y, v_mix));
   if (u_shaded == 0) {
-    o_rgba = v_rgba;
+    o_rgba = base;
     return;
   }
   vec3 n = normalize(v_n_C);
   if (!gl_FrontFacing) n = -n;
   vec3 v = normalize(-v_p_C);
   if (u_shaded == 2 && !gl_FrontFacing) {
-    o_rgba = vec4(vec3(0.20, 0.05, 0.05) * (0.35 + 0.65 * abs(dot(n, v))), v_rgba.a);
+    o_rgba = vec4(vec3(0.20, 0.05, 0.05) * (0.35 + 0.65 * abs(dot(n, v))), base.a);
     return;
   }
   float key = max(dot(n, kKey), 0.0);
@@ -77,22 +86,22 @@ void main() {
     float fill_on = fill > 0.0 ? 1.0 : 0.0;
     float glint = (key > 0.0 ? 0.9 * pow(max(dot(n, normalize(kKey + v)), 0.0), 90.0) : 0.0) +
                   0.3 * fill_on * pow(max(dot(n, normalize(kFill + v)), 0.0), 90.0);
-    c = v_rgba.rgb * (0.24 + 0.68 * key + 0.22 * fill) + vec3(glint);
+    c = base.rgb * (0.24 + 0.68 * key + 0.22 * fill) + vec3(glint);
   } else if (u_shaded == 2) {
     const float a = 0.45;
     float key_w = max((dot(n, kKey) + a) / (1.0 + a), 0.0);
     float fill_w = max((dot(n, kFill) + a) / (1.0 + a), 0.0);
     float sheen = pow(max(dot(n, normalize(kKey + v)), 0.0), 16.0);
-    c = v_rgba.rgb * (0.20 + 0.66 * key_w + 0.22 * fill_w) +
-        v_rgba.rgb * vec3(0.30, 0.08, 0.05) * (key_w - key) * 2.0 + vec3(0.05 * sheen);
+    c = base.rgb * (0.20 + 0.66 * key_w + 0.22 * fill_w) +
+        base.rgb * vec3(0.30, 0.08, 0.05) * (key_w - key) * 2.0 + vec3(0.05 * sheen);
   } else {
-    c = v_rgba.rgb * (0.24 + 0.68 * key + 0.22 * fill) + vec3(0.10 * spec);
+    c = base.rgb * (0.24 + 0.68 * key + 0.22 * fill) + vec3(0.10 * spec);
   }
-  o_rgba = vec4(min(c, vec3(1.0)), v_rgba.a);
+  o_rgba = vec4(min(c, vec3(1.0)), base.a);
 }
 )";
 
-constexpr int kFloatsPerVertex = 10;  // p_M (3), n_M (3), rgba (4)
+constexpr int kFloatsPerVertex = 11;  // p_M (3), n_M (3), rgba (4), mix field (1)
 
 void check_gl(const char* where) {
   const GLenum e = glGetError();
@@ -206,6 +215,9 @@ void create(Slot& s) {
   glEnableVertexAttribArray(2);
   glVertexAttribPointer(2, 4, GL_FLOAT, GL_FALSE, stride,
                         reinterpret_cast<const void*>(6 * sizeof(float)));
+  glEnableVertexAttribArray(3);
+  glVertexAttribPointer(3, 1, GL_FLOAT, GL_FALSE, stride,
+                        reinterpret_cast<const void*>(10 * sizeof(float)));
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, s.ebo);  // element binding is VAO state
   glBindVertexArray(0);
 }
@@ -245,6 +257,7 @@ void fill_vertices(const DrawMesh& m, Slot& s) {
     for (int k = 0; k < 3; ++k) v[3 + k] = n[k];
     for (int k = 0; k < 3; ++k) v[6 + k] = c[k];
     v[9] = alpha;
+    v[10] = m.vertex_mix_field ? m.vertex_mix_field[i] : 0.0f;
   }
 }
 
@@ -298,6 +311,7 @@ struct GlScene::Impl {
   RenderSettings settings;
   GLuint program = 0;
   GLint u_X_CM = -1, u_P = -1, u_shaded = -1;
+  GLint u_mix_on = -1, u_mix_rgb = -1, u_mix_edges = -1;
   Target draw_target, resolve_target;  // drawn (MSAA or supersampled), final size
   int width = 0, height = 0;
   int msaa = 0, ss = 1;
@@ -318,6 +332,9 @@ GlScene::Impl::Impl(const RenderSettings& s) : settings(s) {
   u_X_CM = glGetUniformLocation(program, "u_X_CM");
   u_P = glGetUniformLocation(program, "u_P");
   u_shaded = glGetUniformLocation(program, "u_shaded");
+  u_mix_on = glGetUniformLocation(program, "u_mix_on");
+  u_mix_rgb = glGetUniformLocation(program, "u_mix_rgb");
+  u_mix_edges = glGetUniformLocation(program, "u_mix_edges");
   GLint max_samples = 0;
   glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
   msaa = std::clamp(settings.msaa_samples, 0, static_cast<int>(max_samples));
@@ -383,6 +400,9 @@ void GlScene::Impl::draw_slot(const DrawMesh& m, const Iso3& X_CW, const Slot& s
   glUniformMatrix4fv(u_X_CM, 1, GL_FALSE, X_CM.data());  // Eigen is column-major, like GL
   const bool lit = m.shaded && m.style != MeshStyle::kWireframe;
   glUniform1i(u_shaded, lit ? (m.skin ? 2 : m.glossy ? 3 : 1) : 0);
+  glUniform1i(u_mix_on, m.vertex_mix_field != nullptr ? 1 : 0);
+  glUniform3fv(u_mix_rgb, 1, m.mix_colour.data());
+  glUniform2fv(u_mix_edges, 1, m.mix_edges.data());
   glBindVertexArray(s.vao);
   const GLenum mode = m.style == MeshStyle::kWireframe ? GL_LINES : GL_TRIANGLES;
   glDrawElements(mode, static_cast<GLsizei>(s.indices.size()), GL_UNSIGNED_INT, nullptr);

@@ -33,6 +33,15 @@ struct DrawMesh {
   Eigen::Vector4f colour = Eigen::Vector4f(0.8f, 0.8f, 0.8f, 1.0f);
   /// Optional RGB per vertex (vertex_count entries), replaces colour's RGB; null = none.
   const Eigen::Vector3f* vertex_colours = nullptr;
+  /// Optional scalar field per vertex (vertex_count entries) that blends in mix_colour
+  /// per fragment: the field is interpolated across each triangle and the fragment takes
+  /// mix(mix_colour, its colour, smoothstep(mix_edges[0], mix_edges[1], field)). A colour
+  /// boundary so drawn follows the field's isoline through the triangles; blending
+  /// per-vertex colours instead steps along the triangles' edges wherever the
+  /// transition is narrower than a triangle (the lips' border did). null = none.
+  const float* vertex_mix_field = nullptr;
+  Eigen::Vector3f mix_colour = Eigen::Vector3f::Zero();
+  Eigen::Vector2f mix_edges = Eigen::Vector2f(0.0f, 1.0f);  ///< edges[0] < edges[1]
   Iso3 X_WM = Iso3::Identity();  ///< pose of the mesh frame M in the world W
   MeshStyle style = MeshStyle::kOpaque;
   /// false: the flat colour without lighting (masks and silhouette tests).
