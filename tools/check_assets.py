@@ -1069,14 +1069,17 @@ def check_eyes_in_head(meshes_dir, name, eyes, band=True):
     15-60 %; the ray through the pupil's centre and at least 60 % of those
     through the iris meet the eye; none outside the disc's middle band
     (|dy| > 9 mm) does (band: head and head_fine; head_coarse's 10 mm cells
-    cannot shape a 10 mm fissure that closely)."""
+    cannot shape a 10 mm fissure that closely); and sclera (beyond the iris)
+    shows on both sides of it, medial and lateral, on at least 8 rays (8 mm^2)
+    each: with sclera on one side only an eye seems to look sideways, as the
+    default head's eyes did before session 15 (4 medial rays; now 12)."""
     v, f = read_obj_merged(os.path.join(meshes_dir, name + ".obj"))
     for side, (c, r) in sorted(eyes.items()):
         near = [(v[a], v[b], v[c2]) for a, b, c2 in f
                 if max(abs(v[k][0] - c[0]) for k in (a, b, c2)) < r + 0.01
                 and max(abs(v[k][1] - c[1]) for k in (a, b, c2)) < r + 0.01]
         shown = total = iris_shown = iris_total = 0
-        band_shown = 0
+        band_shown = sclera_medial = sclera_lateral = 0
         pupil_shown = False
         step = 0.001
         n = int(r / step)
@@ -1098,6 +1101,11 @@ def check_eyes_in_head(meshes_dir, name, eyes, band=True):
                     iris_shown += eye_first
                 if abs(dy) > 0.009:
                     band_shown += eye_first
+                if eye_first and rho2 > (0.5 * r) ** 2:  # the iris: 6 mm
+                    if dx * c[0] < 0.0:  # toward the nose
+                        sclera_medial += 1
+                    else:
+                        sclera_lateral += 1
                 if i == 0 and j == 0:
                     pupil_shown = eye_first
         share = shown / max(1, total)
@@ -1112,6 +1120,10 @@ def check_eyes_in_head(meshes_dir, name, eyes, band=True):
             check(band_shown == 0, "%s: eye %s covered by the lids above and "
                   "below the fissure (%d rays through)" % (name, side,
                                                            band_shown))
+        check(min(sclera_medial, sclera_lateral) >= 8,
+              "%s: eye %s shows sclera on both sides of the iris (%d rays "
+              "medial, %d lateral; >= 8 each)" % (name, side, sclera_medial,
+                                                  sclera_lateral))
 
 
 def main():

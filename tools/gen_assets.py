@@ -1761,12 +1761,14 @@ EYE_CENTRE = (0.032, 0.031, 0.072)
 EYE_RADIUS = 0.012
 EYE_PUPIL_DEG = 9.6            # asin(2 / 12): a 4 mm pupil
 EYE_IRIS_DEG = 30.0            # asin(6 / 12): a 12 mm iris
-EYE_CANTHI = (-55.0, 78.0)     # azimuth on the eyeball, medial / lateral
-EYE_LIDS = (17.0, 23.0)        # upper lid above, lower lid below the canthi
+EYE_CANTHI = (-62.0, 82.0)     # azimuth on the eyeball, medial / lateral
+EYE_LIDS = (23.0, 27.0)        # upper lid above, lower lid below the canthi
 EYE_CANTHAL_TILT = 2.0         # lateral canthus this much higher (deg)
 LID_MARGIN = 0.0006            # lid thickness over the eyeball at the margin
 LID_RISE = 0.0012              # ... and this much more 25 deg away from it
 FISSURE_DEPTH = 0.0025         # skin inside the fissure, behind the eyeball
+LID_SNAP = 0.45                # head vertices this near the rim snap on it (cells)
+LID_RIM_DELTA = -1.1           # the rim: where the lid meets the eyeball (deg)
 EYE_RINGS = (2, 4, 14)         # latitude segments: pupil, iris, sclera
 EYE_SEGMENTS = 32              # longitude segments
 
@@ -1883,6 +1885,59 @@ def eye_skin_radius(theta, phi, r0):
     return r
 
 
+def lid_delta(theta, phi):
+    """fissure_delta of the eyeball point the head's ray (theta, phi) meets
+    (deg), or None when it meets no eye."""
+    d = ray_dir(theta, phi)
+    for sx, c in eye_centres():
+        t_far = ray_sphere_far(FACE_CENTRE, d, c, EYE_RADIUS)
+        if t_far is not None:
+            return fissure_delta(sx, sub(add(FACE_CENTRE, mul(d, t_far)), c))
+    return None
+
+
+def snap_to_lid_margin(theta, phi, reach):
+    """(theta, phi) moved onto the lid's rim when it lies within `reach`
+    degrees of it (in theta, phi), else as given.
+
+    The head's grid cells (about 3 mm, 14 deg of the eyeball) are coarse
+    against the fissure (about 10 mm tall): without the snap its rim runs
+    along whichever grid vertices fall inside, a staircase.  Every vertex
+    within `reach` (LID_SNAP of a cell) moves onto the almond delta =
+    LID_RIM_DELTA, just inside the margin, where the skin meets the eyeball
+    (eye_skin_radius: LID_MARGIN above it at delta 0, FISSURE_DEPTH below
+    it 4 deg inside), so the rim the eye shows through is a polygon with its
+    corners on the almond.  Newton on delta along its gradient (central
+    differences); a point where that does not converge (at the canthi delta
+    is not smooth) keeps its place."""
+    def excess(t, p):
+        d = lid_delta(t, p)
+        return None if d is None else d - LID_RIM_DELTA
+    e = excess(theta, phi)
+    if e is None:
+        return theta, phi
+    t, p = theta, phi
+    for k in range(8):
+        h = 1e-3
+        et, ep = excess(t + h, p), excess(t, p + h)
+        mt, mp = excess(t - h, p), excess(t, p - h)
+        if None in (et, ep, mt, mp):
+            return theta, phi
+        gt, gp = (et - mt) / (2 * h), (ep - mp) / (2 * h)
+        g2 = gt * gt + gp * gp
+        if g2 == 0.0 or (k == 0 and abs(e) / math.sqrt(g2) >= reach):
+            return theta, phi                 # farther than reach: not snapped
+        t, p = t - e * gt / g2, p - e * gp / g2
+        e = excess(t, p)
+        if e is None:
+            return theta, phi
+        if abs(e) < 1e-6:
+            break
+    if abs(e) > 1e-3 or math.hypot(t - theta, p - phi) >= reach:
+        return theta, phi
+    return t, p
+
+
 def build_head(skin, n_theta):
     """The closed head's skin: the front sheet's (theta, phi) grid (n_theta
     odd columns over |theta| <= FACE_THETA; rows chosen to keep the cells
@@ -1913,6 +1968,8 @@ def build_head(skin, n_theta):
         return face_phi(theta, j - n_neck, n_phi, j_slit)
 
     def add_point(theta, phi, region, dy=0.0):
+        theta, phi = snap_to_lid_margin(theta, phi,
+                                        LID_SNAP * min(step, row_step))
         r = eye_skin_radius(theta, phi, skin.sample(theta, phi))
         p = add(FACE_CENTRE, mul(ray_dir(theta, phi), r))
         sheet.v.append((p[0], p[1] + dy, p[2]))
