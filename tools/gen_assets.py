@@ -1446,11 +1446,38 @@ def head_tissue_thickness(theta, phi):
     for sx in (-1.0, 1.0):
         t -= 0.0022 * bump(ang_dist(theta, phi, sx * NOSTRIL[0], NOSTRIL[1]),
                            3.2)
-    # ears: a rim standing off the side of the head (simple: a smooth
-    # elliptical pad 6 cm tall, 3.4 cm wide, 14 mm at its thickest)
-    u = math.hypot((at - EAR[0]) / EAR[2], (phi - EAR[1]) / EAR[3])
-    t += EAR[4] * bump(u, 1.0)
+    t += ear_tissue(at, phi)
     return t
+
+
+def ear_tissue(at, phi):
+    """The ear's tissue (m) at azimuth |theta| = at and elevation phi (deg).
+
+    Simple, but shaped as an ear, not a pad: in the ellipse of EAR (centre,
+    half widths in deg: about 6 cm tall and 3.4 cm wide), with X toward the
+    back of the head and Y up, both in half widths, u = |(X, Y)| and psi the
+    angle round the centre (0 up, 90 back, 180 down), the pinna's low base, a
+    helix rim standing EAR[4] off the head near the outline (from the front
+    top round the back to the lobe), the antihelix inside it (upper back), the
+    concha hollowed in front of the middle, the tragus before it and a thicker
+    lobe at the bottom; everything fades out over the outline's last 15 %."""
+    X = (at - EAR[0]) / EAR[2]
+    Y = (phi - EAR[1]) / EAR[3]
+    u = math.hypot(X, Y)
+    if u >= 1.05:
+        return 0.0
+    psi = math.degrees(math.atan2(X, Y))            # 0 up, 90 back, +-180 down
+    edge = 1.0 - smoothstep(0.85, 1.05, u)
+    helix = smoothstep(-80.0, -40.0, psi) * (1.0 - smoothstep(140.0, 175.0, psi))
+    antihelix = smoothstep(-30.0, 0.0, psi) * (1.0 - smoothstep(90.0, 130.0, psi))
+    lobe = smoothstep(130.0, 170.0, abs(psi))
+    shape = (0.35 * bump(u, 1.05)
+             + 0.60 * helix * math.exp(-((u - 0.74) / 0.19) ** 2)
+             + 0.20 * antihelix * math.exp(-((u - 0.42) / 0.16) ** 2)
+             + 0.30 * lobe * math.exp(-((u - 0.70) / 0.25) ** 2)
+             - 0.22 * bump(math.hypot(X + 0.15, Y + 0.15), 0.50)       # concha
+             + 0.25 * bump(math.hypot(X + 0.72, Y + 0.05), 0.30))      # tragus
+    return EAR[4] * max(0.0, shape) * edge
 
 
 # The tissue added over the jaw angle and the zygomatic arch for the landmark
@@ -1464,7 +1491,7 @@ TMJ_PAD = 0.005                        # extra tissue over the jaw joint (m)
 HEAD_SOCKET_FILL = 0.0015              # tissue filling the orbit round the eye (m)
 ZYGION_DIR = (73.6, 33.7)              # (theta, phi) deg of the zygion
 NOSTRIL = (4.8, 12.5)                  # (theta, phi) deg of each nostril
-EAR = (101.0, 24.0, 14.0, 21.0, 0.013)  # theta, phi, half widths (deg), m
+EAR = (103.0, 29.0, 16.0, 21.0, 0.013)  # theta, phi, half widths (deg), m
 
 
 def skin_radius_grid(env, thickness=None):
