@@ -494,6 +494,28 @@ TEST(FoodScenes, AGatheredBolusIsLaidOnTheLowerTeethNotInThem) {
               1e3 * r.food->max_penetration_m);
 }
 
+// eat_and_chew_face.json whole, with its skin (head_coarse.glb, BDF2 at a fixed 1/30 s):
+// every frame, and the food broken at every one of its 4 chews. Its fixed implicit step
+// is the bundled scene most sensitive to the head's geometry (session 14: stopped at
+// 0.35 s by the broad landmark pads; session 15: at 6.3 s by an ear placed 15 mm
+// lower), and no other test runs its skin past 0.7 s.
+TEST(FoodScenes, TheFaceSceneRunsToItsEnd) {
+  if (!bundled_meshes_exist()) GTEST_SKIP() << "assets/meshes not generated";
+  std::ifstream in(kSceneDir + "eat_and_chew_face.json");
+  json j = json::parse(in);
+  j["output"] = json::object();
+  const Scene scene = parse_scene(j.dump(), kSceneDir + "eat_and_chew_face.json");
+  Recorder rec;
+  const SimulationResult r = simulate(scene, &rec);
+  ASSERT_TRUE(r.outcome.ok()) << r.outcome.reason;
+  EXPECT_EQ(static_cast<int>(rec.jaw.size()), scene.frame_count());
+  ASSERT_TRUE(r.food);
+  EXPECT_EQ(r.food->breaking_strokes, 4);
+  EXPECT_LT(r.food->final_mass_kg, r.food->initial_mass_kg);
+  std::printf("[ food ] face scene whole: %lld Newton iterations, %lld factorizations\n",
+              r.stats.newton_iterations, r.stats.factorizations);
+}
+
 // --- the food drawn under the face ---------------------------------------------------
 
 struct FoodPixels {
