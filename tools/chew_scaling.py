@@ -14,6 +14,14 @@ adds time. Prints nodes, the skin's CPU, Newton iterations and factorizations pe
 and the exponent p of cost ~ nodes^p between each pair of faces. The coarse face's skin
 costs about a third of the rig alone, so its figure, and every exponent from it, moves
 with the load by several hundredths between runs.
+
+The "past frame 1" columns leave out the skin's fixed cost, as chew_realtime.py's "skin
+steps" does: the mesh import, the skin's build, the Newton matrix's ordering and
+analysis and the start at rest are paid once per run, whatever its length, and grow
+faster with the mesh than the steps do (the ordering, and the start's factorizations).
+Each face (and the rig alone) also runs over its first frame only, and the skin's cost
+past it is (cpu - cpu_1) - (rig - rig_1): the cost per simulated second a longer scene
+approaches, whose exponent is printed too.
 """
 
 import argparse
@@ -53,12 +61,17 @@ def main():
     base = json.load(open(args.scene))
     rig_scene = {k: v for k, v in base.items() if k not in ("skin", "rest")}
     rig_cpu, _ = least(args.jawsim, rig_scene, scene_dir, "rig", args.repeat, tmp)
+    one_frame = 1.0 / base.get("fps", 30)
+    rig_1, _ = least(args.jawsim, dict(rig_scene, duration_s=one_frame), scene_dir, "rig_1",
+                     args.repeat, tmp)
     it = base["integrator"]
     print(f"{args.scene}: {it['method']} at dt {it['dt_s']:.4g} s; rig alone {rig_cpu:.3f} s CPU "
           f"(least of {args.repeat})")
-    print("| face | nodes | skin CPU (s) | Newton iterations | factorizations |")
-    print("| --- | ---: | ---: | ---: | ---: |")
+    print("| face | nodes | skin CPU (s) | Newton iterations | factorizations "
+          "| skin CPU past frame 1 (s) |")
+    print("| --- | ---: | ---: | ---: | ---: | ---: |")
     rows = []
+    steps = []
     faces = args.meshes.split(",")
     for face in faces:
         scene = json.loads(json.dumps(base))
@@ -66,8 +79,13 @@ def main():
         cpu, s = least(args.jawsim, scene, scene_dir, face.split(".")[0],
                        1 if "fine" in face else args.repeat, tmp)
         skin = cpu - rig_cpu
+        cpu_1, _ = least(args.jawsim, dict(scene, duration_s=one_frame), scene_dir,
+                         face.split(".")[0] + "_1", 1 if "fine" in face else args.repeat, tmp)
+        past = (cpu - cpu_1) - (rig_cpu - rig_1)
         print(f"| {face} | {s['nodes']} | {skin:.3f} | {s.get('newton_iterations')} "
-              f"| {s.get('factorizations')} |", flush=True)
+              f"| {s.get('factorizations')} | {past:.3f} |", flush=True)
+        if past > 0:
+            steps.append((face, s["nodes"], past))
         if skin > 0:
             rows.append((face, s["nodes"], skin))
         else:  # the load's noise exceeds the skin's cost: no exponent from it
@@ -76,6 +94,11 @@ def main():
         for j in range(i + 1, len(rows)):
             (fa, na, ca), (fb, nb, cb) = rows[i], rows[j]
             print(f"{fa} -> {fb}: cost ~ nodes^{math.log(cb / ca) / math.log(nb / na):.2f}")
+    for i in range(len(steps)):
+        for j in range(i + 1, len(steps)):
+            (fa, na, ca), (fb, nb, cb) = steps[i], steps[j]
+            print(f"{fa} -> {fb}, past frame 1: cost ~ nodes^"
+                  f"{math.log(cb / ca) / math.log(nb / na):.2f}")
 
 
 if __name__ == "__main__":
