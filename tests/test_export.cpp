@@ -11,6 +11,7 @@
 #include "jawsim/export/gltf_writer.hpp"
 #include "jawsim/export/run_folder.hpp"
 #include "jawsim/export/viewer_page.hpp"
+#include "jawsim/face/lip_field.hpp"
 #include "jawsim/mesh/triangle_mesh.hpp"
 #include "jawsim/render/png_io.hpp"
 #include "jawsim/run/runner.hpp"
@@ -205,6 +206,41 @@ TEST(GltfWriter, InconsistentScenesAreRefusedByName) {
   } catch (const std::invalid_argument& e) {
     EXPECT_STREQ(e.what(), "export: frame times do not increase at frame 2");
   }
+  s = analytic_scene(3);
+  const int n = static_cast<int>(s.deforming[0].x_W.front().size() / 3);
+  s.deforming[0].lip_field.assign(static_cast<size_t>(n - 1), 0.5f);
+  try {
+    write_glb(s);
+    ADD_FAILURE() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()), "export: skin: " + std::to_string(n - 1) +
+                                         " lip field values, expected " + std::to_string(n));
+  }
+  s.deforming[0].lip_field.assign(static_cast<size_t>(n), std::nanf(""));
+  try {
+    write_glb(s);
+    ADD_FAILURE() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "export: skin: a lip field value is not finite");
+  }
+}
+
+// A skin's lip field goes out as the application attribute _LIP_FIELD, value for value,
+// with the lip colour and the blend's edges in the mesh's extras for the viewer page.
+TEST(GltfWriter, TheLipFieldIsAVertexAttributeWithItsColour) {
+  ExportScene s = analytic_scene(2);
+  const int n = static_cast<int>(s.deforming[0].x_W.front().size() / 3);
+  for (int i = 0; i < n; ++i) s.deforming[0].lip_field.push_back(0.25f * static_cast<float>(i));
+  const GlbFile f = parse_glb(write_glb(s), "lips");
+  const json doc = doc_of(f);
+  const json& mesh = doc["meshes"][0];
+  ASSERT_TRUE(mesh["primitives"][0]["attributes"].contains("_LIP_FIELD"));
+  const std::vector<float> q =
+      accessor_floats(f, mesh["primitives"][0]["attributes"]["_LIP_FIELD"]);
+  EXPECT_EQ(q, s.deforming[0].lip_field);
+  EXPECT_EQ(mesh["extras"]["lip_rgb"].size(), 3u);
+  EXPECT_DOUBLE_EQ(mesh["extras"]["lip_edges"][1].get<double>(), kLipEdges[1]);
+  EXPECT_EQ(mesh["extras"]["targetNames"].size(), 1u);  // the morph targets' names stay
 }
 
 TEST(GlbReader, RefusesWhatIsNotAGlb) {
@@ -273,8 +309,9 @@ Outcome shell(const std::string& cmd) {
 /// eat.json's first second at 10 fps (the mouth opens from 0.3 s to 1.0 s) on the
 /// coarse face mesh (845 nodes, about 1 s of CPU), traced, with --gltf. Run once per
 /// build of this binary and shared by the tests of all its processes (ctest runs each
-/// test in its own): the folder's name carries the binary's modification time and size,
-/// and run_scene moves a complete folder into place atomically.
+/// test in its own): the folder's name carries the modification times and sizes of this
+/// binary, jawsim and the staged viewer page, and run_scene moves a complete folder into
+/// place atomically.
 const std::string kBundledMeshes = std::string(JAWSIM_SOURCE_ASSETS) + "/meshes/";
 
 /// eat.json with its jaw meshes named by absolute path, so that it runs from anywhere.
@@ -287,11 +324,18 @@ json eat_json_with_bundled_meshes() {
 
 const fs::path& eat_run() {
   static const fs::path dir = [] {
-    struct stat st {};
-    ::stat("/proc/self/exe", &st);
+    // Keyed by this binary, the jawsim binary and the staged viewer page: a change to
+    // any of them (the page alone is restaged without relinking either) is a new run.
+    auto stamp = [](const std::string& path) {
+      struct stat st {};
+      ::stat(path.c_str(), &st);
+      return std::to_string(st.st_mtime) + "_" + std::to_string(st.st_size);
+    };
+    const fs::path build = fs::path(JAWSIM_BINARY).parent_path().parent_path();
     // In the build tree (build/test_tmp), so it goes with it; older builds' runs go now.
-    const fs::path tmp = fs::path(JAWSIM_BINARY).parent_path().parent_path() / "test_tmp";
-    const std::string key = std::to_string(st.st_mtime) + "_" + std::to_string(st.st_size);
+    const fs::path tmp = build / "test_tmp";
+    const std::string key = stamp("/proc/self/exe") + "_" + stamp(JAWSIM_BINARY) + "_" +
+                            stamp((build / "share/jawsim/viewer/viewer.html").string());
     const fs::path d = tmp / ("export_eat_" + key);
     if (fs::exists(d / kAnimationGlb)) return d;
     fs::create_directories(tmp);
@@ -805,6 +849,34 @@ TEST_F(ExportCli, TheViewerDrawsTheHeadsInsideAsTheMouthCavity) {
               cavity_closed);
   EXPECT_GT(cavity_open, 0.05);
   EXPECT_LT(cavity_closed, 0.005);
+}
+
+/// Share of a window's pixels (given as in mean_difference) in the lips' pink: red above
+/// 100 and above 1.25 times the green and 1.2 times the blue (lit skin's red is about 1.1
+/// of its green and 1.15 of its blue; the cavity is darker, bones and teeth grey).
+double lip_share(const render::Image& a, double x0, double x1, double y0, double y1) {
+  const int W = 640, H = 390;
+  long pink = 0, n = 0;
+  for (int y = int(y0 * H); y < int(y1 * H); ++y)
+    for (int x = int(x0 * W); x < int(x1 * W); ++x, ++n) {
+      const std::uint8_t* p = a.pixel(x, y);
+      pink += p[0] > 100 && p[0] > 1.25 * p[1] && p[0] > 1.2 * p[2];
+    }
+  return double(pink) / double(n);
+}
+
+// The viewer colours the lips as the offscreen pictures do: the export writes the skin's
+// lip field (_LIP_FIELD) and the page blends the lip colour in per fragment. The shared
+// eat run (the coarse face) at t = 0: the mouth window (lower middle of the face) is
+// measured 0.40 lip pink, the forehead none of it. Before, the page had no lip colour:
+// 0 there.
+TEST_F(ExportCli, TheViewerColoursTheLips) {
+  const render::Image closed = screenshot(eat_run() / kViewerHtml, "t=0", dir_ / "lips.png");
+  const double mouth = lip_share(closed, 0.44, 0.56, 0.58, 0.72);
+  const double forehead = lip_share(closed, 0.42, 0.58, 0.15, 0.30);
+  std::printf("lip pink: mouth window %.3f, forehead %.3f\n", mouth, forehead);
+  EXPECT_GT(mouth, 0.10);
+  EXPECT_LT(forehead, 0.001);
 }
 
 }  // namespace

@@ -1,8 +1,8 @@
 #include "jawsim/export/export_recorder.hpp"
 
 #include "jawsim/base/g17.hpp"
-
 #include "jawsim/base/output_file.hpp"
+#include "jawsim/face/lip_field.hpp"
 
 #include <Eigen/Geometry>
 
@@ -100,7 +100,10 @@ ExportRecorder::ExportRecorder(const Scene& scene, bool keep_skin)
     : title_(scene.name.empty() ? scene.file : scene.name),
       keep_skin_(keep_skin && scene.has_skin()),
       parts_(rig_parts(scene)) {
-  if (scene.face) skin_triangles_ = scene.face->triangles;
+  if (scene.face) {
+    skin_triangles_ = scene.face->triangles;
+    skin_lip_field_ = lip_field_if_any(scene.face->initial.x_W, skin_triangles_);
+  }
   has_skin_ = scene.has_skin();
 }
 
@@ -222,6 +225,7 @@ ExportScene ExportRecorder::scene() const {
     DeformingMesh skin;
     skin.name = "skin";
     skin.triangles = skin_triangles_;
+    skin.lip_field = skin_lip_field_;
     skin.x_W.assign(skin_x_W_.begin(), skin_x_W_.begin() + static_cast<long>(frames));
     s.deforming.push_back(std::move(skin));
   }

@@ -47,6 +47,11 @@ void check_deforming(const DeformingMesh& m, int frames) {
   if (!m.visible.empty() && static_cast<int>(m.visible.size()) != frames)
     fail(m.name + ": " + std::to_string(m.visible.size()) + " visibility flags, expected " +
          std::to_string(frames));
+  if (!m.lip_field.empty() && static_cast<Eigen::Index>(m.lip_field.size()) * 3 != n3)
+    fail(m.name + ": " + std::to_string(m.lip_field.size()) + " lip field values, expected " +
+         std::to_string(n3 / 3));
+  for (float q : m.lip_field)
+    if (!std::isfinite(q)) fail(m.name + ": a lip field value is not finite");
 }
 
 void check_rigid(const RigidPart& p, int frames) {

@@ -1,5 +1,7 @@
 #include "jawsim/export/gltf_writer.hpp"
 
+#include "jawsim/face/lip_field.hpp"
+
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
@@ -219,11 +221,17 @@ std::vector<std::uint8_t> write_glb(const ExportScene& scene) {
       prim["indices"] = b.add_indices(m.triangles);
     }
     json mesh = {{"name", m.name}};
+    if (!m.lip_field.empty()) {  // an application attribute (glTF 2.0: names start with _)
+      prim["attributes"]["_LIP_FIELD"] =
+          b.add_floats(m.lip_field.data(), n, "SCALAR", 1, kArrayBuffer);
+      mesh["extras"]["lip_rgb"] = m.lip_rgb;
+      mesh["extras"]["lip_edges"] = {kLipEdges[0], kLipEdges[1]};
+    }
     if (frames > 1) {
       prim["targets"] = morph_targets(b, m, n0);
       json names = json::array();
       for (int k = 1; k < frames; ++k) names.push_back("frame_" + std::to_string(k));
-      mesh["extras"] = {{"targetNames", names}};
+      mesh["extras"]["targetNames"] = names;
       mesh["weights"] = std::vector<float>(frames - 1, 0.0f);
     }
     mesh["primitives"] = json::array({prim});

@@ -4,6 +4,7 @@
 #include "jawsim/export/export_recorder.hpp"
 #include "jawsim/export/gltf_writer.hpp"
 #include "jawsim/export/viewer_page.hpp"
+#include "jawsim/face/lip_field.hpp"
 
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
@@ -283,6 +284,9 @@ ExportScene read_run_folder(const fs::path& dir) {
                              " vertices, but trace.csv has " +
                              std::to_string(skin.x_W[0].size() / 3) + " nodes per frame");
       skin.triangles = obj[0].f;
+      Eigen::VectorXd rest(3 * static_cast<Eigen::Index>(obj[0].v.size()));
+      for (size_t i = 0; i < obj[0].v.size(); ++i) rest.segment<3>(3 * i) = obj[0].v[i];
+      skin.lip_field = lip_field_if_any(rest, skin.triangles);
     }
     s.deforming.push_back(std::move(skin));
   }

@@ -89,6 +89,7 @@ class ExportRecorder {
   std::string title_;
   bool keep_skin_;
   std::vector<std::array<int, 3>> skin_triangles_;
+  std::vector<float> skin_lip_field_;  ///< empty when the face has no lips
   bool has_skin_ = false;
   std::vector<RigidPart> parts_;
   std::vector<double> body_t_s_, skin_t_s_;

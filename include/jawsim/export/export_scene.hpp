@@ -37,6 +37,11 @@ struct DeformingMesh {
   /// A hidden frame keeps some finite positions (the exporters hold the last shown
   /// ones) and the glTF scales the mesh's node to zero there (a STEP channel).
   std::vector<char> visible;
+  /// Optional lip field per vertex (face/lip_field.hpp), written as the vertex attribute
+  /// _LIP_FIELD with lip_rgb in the mesh's extras: the viewer page blends lip_rgb in per
+  /// fragment where the field is below 1, as the offscreen renderer does. Empty: none.
+  std::vector<float> lip_field;
+  std::array<float, 3> lip_rgb{0.74f, 0.38f, 0.40f};  ///< the renderer's default lips
 };
 
 /// A rigid mesh fixed in a body: vertices in the body frame at X_WB = identity (the

@@ -144,30 +144,13 @@ class FaceRenderer {
   void set_skin_style(MeshStyle style);
   const FaceRenderOptions& options() const;
   const RendererInfo& info() const;
-  /// Per skin node: 0 skin ... 1 lip (see lip_weights); all 0 without colour_lips.
+  /// Per skin node: 0 skin ... 1 lip (lip_weights, face/lip_field.hpp); all 0 without
+  /// colour_lips.
   const std::vector<float>& lip_weight() const;
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
-
-/// Lip field per skin node from the rest positions: below 1 inside the lip ellipse. The
-/// mouth is the shortest boundary loop of the sheet when it has at least two (the face
-/// sheet has the outer rim and the mouth slit); none, kNoLip everywhere. With the
-/// loop's centre c and half width a (largest |x - c_x| on it), a node at (x, y) with
-/// s = (x - c_x) / a and d = (y - c_y) / h, h = 0.36 a above the slit and 0.42 a below
-/// (vermilion heights of about 9 and 10 mm for the 49 mm mouth), has the field
-/// s^2 + d^2 (at most kNoLip); nodes more than a behind the loop (inside the mouth of a
-/// closed sheet) kNoLip. A heuristic for colour only: the renderer blends the lip colour
-/// in per fragment by 1 - smoothstep(kLipEdges[0], kLipEdges[1], field), so the
-/// vermilion border is a smooth curve at any mesh resolution.
-std::vector<float> lip_field(const Eigen::VectorXd& rest_x_W,
-                             const std::vector<std::array<int, 3>>& triangles);
-inline constexpr float kNoLip = 2.0f;
-inline constexpr double kLipEdges[2] = {0.75, 1.0};
-/// Lip weight per skin node, 0 skin ... 1 lip: 1 - smoothstep(kLipEdges, lip_field).
-std::vector<float> lip_weights(const Eigen::VectorXd& rest_x_W,
-                               const std::vector<std::array<int, 3>>& triangles);
 
 }  // namespace jawsim::render
