@@ -789,18 +789,23 @@ double drawn_share(const render::Image& a) {
   return double(drawn) / (640.0 * 390.0);
 }
 
-/// Share of a window's pixels (given as in mean_difference) in the mouth cavity's dark red:
-/// red under 90 and over twice the green and the blue (lit skin is pale, its red about 1.2
-/// of its green; the background, the bones and the teeth are grey).
-double cavity_share(const render::Image& a, double x0, double x1, double y0, double y1) {
+/// Share of a window's pixels (given as in mean_difference) whose RGB satisfies `is`.
+template <class Pred>
+double window_share(const render::Image& a, double x0, double x1, double y0, double y1, Pred is) {
   const int W = 640, H = 390;
-  long dark_red = 0, n = 0;
+  long hits = 0, n = 0;
   for (int y = int(y0 * H); y < int(y1 * H); ++y)
-    for (int x = int(x0 * W); x < int(x1 * W); ++x, ++n) {
-      const std::uint8_t* p = a.pixel(x, y);
-      dark_red += p[0] < 90 && p[0] > 12 && p[0] > 2 * p[1] && p[0] > 2 * p[2];
-    }
-  return double(dark_red) / double(n);
+    for (int x = int(x0 * W); x < int(x1 * W); ++x, ++n) hits += is(a.pixel(x, y)) ? 1 : 0;
+  return double(hits) / double(n);
+}
+
+/// Share of a window's pixels in the mouth cavity's dark red: red under 90 and over twice
+/// the green and the blue (lit skin is pale, its red about 1.2 of its green; the
+/// background, the bones and the teeth are grey).
+double cavity_share(const render::Image& a, double x0, double x1, double y0, double y1) {
+  return window_share(a, x0, x1, y0, y1, [](const std::uint8_t* p) {
+    return p[0] < 90 && p[0] > 12 && p[0] > 2 * p[1] && p[0] > 2 * p[2];
+  });
 }
 
 TEST_F(ExportCli, TheViewerShowsTheMouthOpenInChromium) {
@@ -851,18 +856,13 @@ TEST_F(ExportCli, TheViewerDrawsTheHeadsInsideAsTheMouthCavity) {
   EXPECT_LT(cavity_closed, 0.005);
 }
 
-/// Share of a window's pixels (given as in mean_difference) in the lips' pink: red above
-/// 100 and above 1.25 times the green and 1.2 times the blue (lit skin's red is about 1.1
-/// of its green and 1.15 of its blue; the cavity is darker, bones and teeth grey).
+/// Share of a window's pixels in the lips' pink: red above 100 and above 1.25 times the
+/// green and 1.2 times the blue (lit skin's red is about 1.1 of its green and 1.15 of its
+/// blue; the cavity is darker, bones and teeth grey).
 double lip_share(const render::Image& a, double x0, double x1, double y0, double y1) {
-  const int W = 640, H = 390;
-  long pink = 0, n = 0;
-  for (int y = int(y0 * H); y < int(y1 * H); ++y)
-    for (int x = int(x0 * W); x < int(x1 * W); ++x, ++n) {
-      const std::uint8_t* p = a.pixel(x, y);
-      pink += p[0] > 100 && p[0] > 1.25 * p[1] && p[0] > 1.2 * p[2];
-    }
-  return double(pink) / double(n);
+  return window_share(a, x0, x1, y0, y1, [](const std::uint8_t* p) {
+    return p[0] > 100 && p[0] > 1.25 * p[1] && p[0] > 1.2 * p[2];
+  });
 }
 
 // The viewer colours the lips as the offscreen pictures do: the export writes the skin's
