@@ -156,7 +156,8 @@ TEST(RestMode, NodeFollowsItsMovingAnchorFrameByFrame) {
 // lower lip lie in flat valleys of the energy near buckling, where every positive
 // definite K gives a step that lowers the energy while the largest force stays flat:
 // an old K's such steps are taken (slow descent, solve_static), one solve each. Before
-// that, each was dropped for a new K: 97 factorizations to 0.75 s (now 46).
+// that, each was dropped for a new K: 97 factorizations to 0.75 s (46 after; 51 on session
+// 15's final head, eyes and ears changed).
 TEST(RestMode, NewtonConvergesEveryFrameOfEatJsonsOpening) {
   std::ifstream in(std::string(JAWSIM_SOURCE_ASSETS) + "/scenes/eat.json");
   nlohmann::json j = nlohmann::json::parse(in);

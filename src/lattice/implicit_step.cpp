@@ -729,8 +729,9 @@ void Integrator::start_static_solve(SkinState& state) {
 // force did not fall (Armijo's condition, which makes the iteration converge), and K is
 // kept for up to kMaxSlowStaticSteps such steps: one solve each (about 3 ms on head.glb)
 // instead of a factorization (about 30). eat.json's 91 frames
-// (rest mode, head.glb, 1e-4 N): 312 -> 198 factorizations, 499 -> 509 iterations,
-// 13.8 -> 9.1 s CPU, every frame converged.
+// (rest mode, session 14's head.glb, 1e-4 N): 312 -> 198 factorizations, 499 -> 509
+// iterations, 13.8 -> 9.1 s CPU, every frame converged. (Session 15's final head, with
+// its eyes, ears and eat.json's corner weight 0.42, takes 259 and 511.)
 RelaxResult Integrator::solve_static(SkinState& state, const BodyMotion& bodies,
                                      const RelaxConfig& config) {
   ImplicitWorkspace& w = implicit();
