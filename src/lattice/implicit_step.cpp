@@ -728,9 +728,9 @@ void Integrator::start_static_solve(SkinState& state) {
 // lowers the energy by kStaleDescent of its linear prediction is taken even though the
 // force did not fall (Armijo's condition, which makes the iteration converge), and K is
 // kept for up to kMaxSlowStaticSteps such steps: one solve each (about 3 ms on head.glb)
-// instead of a factorization (about 30). eat.json's 91 frames
-// (rest mode, session 14's head.glb, 1e-4 N): 312 -> 198 factorizations, 499 -> 509
-// iterations, 13.8 -> 9.1 s CPU, every frame converged. (Session 15's final head, with
+// instead of a factorization (about 39 ms; one that fails, about 7). eat.json's 91
+// frames (rest mode, session 14's head.glb, 1e-4 N): 312 -> 198 factorizations, 499 ->
+// 509 iterations, 13.8 -> 9.1 s CPU, every frame converged. (Session 15's final head, with
 // its eyes, ears and eat.json's corner weight 0.42, takes 259 and 511.)
 RelaxResult Integrator::solve_static(SkinState& state, const BodyMotion& bodies,
                                      const RelaxConfig& config) {

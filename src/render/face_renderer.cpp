@@ -30,15 +30,6 @@ FaceSkinGeometry skin_geometry(const FaceSkin& skin) {
   return g;
 }
 
-namespace {
-
-double smoothstep(double e0, double e1, double x) {
-  const double t = std::clamp((x - e0) / (e1 - e0), 0.0, 1.0);
-  return t * t * (3.0 - 2.0 * t);
-}
-
-}  // namespace
-
 // A simple tongue in the mandible's rest frame (m): an ellipsoid on the floor of the
 // mouth inside the lower arch, centre (0, -0.050, 0.043), semi-axes 18 x 8 x 27 mm, so
 // its tip stays behind the lower incisors (lingual faces at z of about 0.075), its back
@@ -119,8 +110,7 @@ void FaceRenderer::Impl::colour_skin() {
   lip_q =
       opt.colour_lips ? lip_field(skin.rest_x_W, skin.triangles) : std::vector<float>(n, kNoLip);
   lip.resize(n);
-  for (std::size_t i = 0; i < n; ++i)
-    lip[i] = static_cast<float>(1.0 - smoothstep(kLipEdges[0], kLipEdges[1], lip_q[i]));
+  for (std::size_t i = 0; i < n; ++i) lip[i] = lip_weight_of(lip_q[i]);
 }
 
 void FaceRenderer::Impl::add_bones(const std::vector<TriangleMesh>& meshes,

@@ -66,7 +66,8 @@ const vec3 kKey = vec3(-0.3578, 0.4600, 0.8126);   // unit(-0.35, 0.45, 0.795)
 const vec3 kFill = vec3(0.7276, -0.1819, 0.6614);  // unit(0.6, -0.15, 0.545)
 void main() {
   vec4 base = v_rgba;
-  if (u_mix_on != 0) base.rgb = mix(u_mix_rgb, base.rgb, smoothstep(u_mix_edges.x, u_mix_edges.y, v_mix));
+  if (u_mix_on != 0)
+    base.rgb = mix(u_mix_rgb, base.rgb, smoothstep(u_mix_edges.x, u_mix_edges.y, v_mix));
   if (u_shaded == 0) {
     o_rgba = base;
     return;

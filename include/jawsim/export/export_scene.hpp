@@ -9,6 +9,7 @@
 /// Frames: metres, the head frame (+Y up, +Z forward out of the face, +X to the
 /// subject's left), which is glTF's frame as it is.
 
+#include "jawsim/face/lip_field.hpp"
 #include "jawsim/lattice/body.hpp"
 
 #include <Eigen/Core>
@@ -41,7 +42,7 @@ struct DeformingMesh {
   /// _LIP_FIELD with lip_rgb in the mesh's extras: the viewer page blends lip_rgb in per
   /// fragment where the field is below 1, as the offscreen renderer does. Empty: none.
   std::vector<float> lip_field;
-  std::array<float, 3> lip_rgb{0.74f, 0.38f, 0.40f};  ///< the renderer's default lips
+  std::array<float, 3> lip_rgb = kLipRgb;
 };
 
 /// A rigid mesh fixed in a body: vertices in the body frame at X_WB = identity (the

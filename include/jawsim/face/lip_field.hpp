@@ -27,10 +27,14 @@ std::vector<float> lip_field(const Eigen::VectorXd& rest_x_W,
                              const std::vector<std::array<int, 3>>& triangles);
 inline constexpr float kNoLip = 2.0f;
 inline constexpr double kLipEdges[2] = {0.75, 1.0};
+/// The lips' default colour (linear RGB): the offscreen renderer's and the glTF export's.
+inline constexpr std::array<float, 3> kLipRgb{0.74f, 0.38f, 0.40f};
+/// The lip colour's share at a lip field value: 1 - smoothstep(kLipEdges, field).
+float lip_weight_of(float field);
 /// lip_field, or empty when no node lies inside the lips (a sheet without a mouth).
 std::vector<float> lip_field_if_any(const Eigen::VectorXd& rest_x_W,
                                     const std::vector<std::array<int, 3>>& triangles);
-/// Lip weight per skin node, 0 skin ... 1 lip: 1 - smoothstep(kLipEdges, lip_field).
+/// Lip weight per skin node, 0 skin ... 1 lip: lip_weight_of(lip_field).
 std::vector<float> lip_weights(const Eigen::VectorXd& rest_x_W,
                                const std::vector<std::array<int, 3>>& triangles);
 

@@ -33,6 +33,7 @@
 /// MSAA a frame takes about 10 ms. CPU work on our side (normals, buffers) is < 1 ms.
 
 #include "jawsim/face/face_skin.hpp"
+#include "jawsim/face/lip_field.hpp"
 #include "jawsim/lattice/body.hpp"
 #include "jawsim/mesh/triangle_mesh.hpp"
 #include "jawsim/render/camera.hpp"
@@ -80,7 +81,7 @@ FaceSkinGeometry skin_geometry(const FaceSkin& skin);
 
 struct FaceColours {
   Eigen::Vector3f skin = Eigen::Vector3f(0.90f, 0.72f, 0.61f);
-  Eigen::Vector3f lips = Eigen::Vector3f(0.74f, 0.38f, 0.40f);
+  Eigen::Vector3f lips = Eigen::Vector3f(kLipRgb.data());
   Eigen::Vector3f teeth = Eigen::Vector3f(0.96f, 0.95f, 0.88f);
   Eigen::Vector3f bone = Eigen::Vector3f(0.74f, 0.71f, 0.64f);
   Eigen::Vector3f inner = Eigen::Vector3f(0.62f, 0.24f, 0.26f);  ///< inner layer (muscle)
