@@ -477,13 +477,14 @@ TEST(EatExport, MandibleAndLowerTeethFollowBodiesCsvAndTheSkullStays) {
 /// The eye nodes of an export: every object of eyes.obj a node of group "eyes" with no
 /// animation channel (skull-fixed; the skull does not move), a wet material (roughness
 /// at most 0.2, the bones' 0.7) and exactly eyes.obj's vertices; pupils darker than
-/// irises, irises darker than the sclera.
+/// irises, irises darker than the sclera, the caruncles pink.
 void expect_skull_fixed_eyes(const GlbFile& f) {
   const json doc = doc_of(f);
   const std::vector<TriangleMesh> eyes =
       load_mesh_objects(fs::path(JAWSIM_SOURCE_ASSETS) / "meshes" / "eyes.obj", "test", "eyes");
-  ASSERT_EQ(eyes.size(), 6u);
+  ASSERT_EQ(eyes.size(), 8u);  // pupil, iris, sclera, caruncle per eye
   std::map<std::string, double> luminance;
+  std::map<std::string, json> rgba_of;
   for (const TriangleMesh& eye : eyes) {
     const int node = node_named(doc, eye.name);
     ASSERT_GE(node, 0) << eye.name;
@@ -502,11 +503,17 @@ void expect_skull_fixed_eyes(const GlbFile& f) {
     EXPECT_LE(worst, 1e-7) << eye.name;  // float32 of positions already float32 in assimp
     const json& rgba = mat["baseColorFactor"];
     luminance[eye.name] = rgba[0].get<double>() + rgba[1].get<double>() + rgba[2].get<double>();
+    rgba_of[eye.name] = rgba;
   }
   for (const char* side : {"R", "L"}) {
     const std::string e = std::string("eye_") + side + "_";
     EXPECT_LT(luminance[e + "pupil"], luminance[e + "iris"]) << side;
     EXPECT_LT(luminance[e + "iris"], luminance[e + "sclera"]) << side;
+    // the caruncle pink: red well above green and blue, as the renderer paints it
+    const json& c = rgba_of[e + "caruncle"];
+    ASSERT_TRUE(c.is_array()) << side;
+    EXPECT_GT(c[0].get<double>(), c[1].get<double>() + 0.2) << side;
+    EXPECT_GT(c[0].get<double>(), c[2].get<double>() + 0.2) << side;
   }
 }
 

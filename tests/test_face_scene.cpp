@@ -96,15 +96,16 @@ TEST(FaceScene, ANegativeCornerRadiusIsRefused) {
   }
 }
 
-// skin.face.eyes: the bundled eyes.obj loads as six skull-fixed objects (pupil, iris,
-// sclera per eye); an empty path and a missing file are refused naming the key.
+// skin.face.eyes: the bundled eyes.obj loads as eight skull-fixed objects (pupil, iris,
+// sclera and caruncle per eye); an empty path and a missing file are refused naming the
+// key.
 TEST(FaceScene, EyesLoadAsSkullFixedObjectsAndBadPathsAreRefused) {
   json j = kinematic_face(0.0, 0.0, 0.1);
   j["skin"]["face"]["eyes"] = kAssets + "/meshes/eyes.obj";
   const Scene scene = parse_scene(j.dump(), "s.json");
-  ASSERT_EQ(scene.eyes.size(), 6u);
+  ASSERT_EQ(scene.eyes.size(), 8u);
   EXPECT_EQ(scene.eyes.front().name, "eye_R_pupil");
-  EXPECT_EQ(scene.eyes.back().name, "eye_L_sclera");
+  EXPECT_EQ(scene.eyes.back().name, "eye_L_caruncle");
   EXPECT_TRUE(parse_scene(kinematic_face(0.0, 0.0, 0.1).dump(), "s.json").eyes.empty());
   j["skin"]["face"]["eyes"] = "";
   try {
@@ -130,7 +131,7 @@ TEST(FaceScene, TheBundledHeadSceneLoadsTheHeadAndItsEyes) {
   const Scene scene = load_scene(kAssets + "/scenes/eat_head.json");
   ASSERT_TRUE(scene.face);
   EXPECT_EQ(scene.face->model.node_count(), 5483);
-  EXPECT_EQ(scene.eyes.size(), 6u);
+  EXPECT_EQ(scene.eyes.size(), 8u);  // pupil, iris, sclera, caruncle per eye
   ASSERT_TRUE(scene.jaw);
 }
 

@@ -227,12 +227,14 @@ TEST(FaceRender, OnTheOpenFaceSheetTheSkullShowsInTheThreeQuarterView) {
 // test leaves every other pixel identical). Each eye shows through its lids, not
 // covered by skin: on each half of the picture (the subject's right eye on the left) a
 // few dozen eye pixels, among them dark iris and pupil pixels and light, unsaturated
-// sclera pixels; and all of them lie within the upper half of the head's height. With
-// every eye colour set to black the only light left on an eye is its specular
-// highlight: each eye still has bright pixels, its catch light.
+// sclera pixels, and pink caruncle pixels in each fissure's medial corner (eyes.obj
+// before session 16 had no caruncle: none); and all of them lie within the upper half
+// of the head's height. With every eye colour set to black the only light left on an
+// eye is its specular highlight: each eye still has bright pixels, its catch light.
 struct EyePixels {
   long left = 0, right = 0;                ///< eye pixels in each half of the picture
   long dark = 0, sclera = 0;               ///< max channel < 90; light grey
+  long pink_left = 0, pink_right = 0;      ///< red above green and blue by 40, per half
   long bright_left = 0, bright_right = 0;  ///< max channel > 150, per half
   int y_min = 1 << 30, y_max = -1;         ///< rows holding eye pixels
 };
@@ -257,6 +259,8 @@ EyePixels eye_pixels(const FaceColours& colours) {
       const int hi = std::max({p[0], p[1], p[2]}), lo = std::min({p[0], p[1], p[2]});
       e.dark += hi < 90 ? 1 : 0;
       e.sclera += lo > 150 && hi - lo < 45 ? 1 : 0;
+      if (p[0] > 100 && p[0] > p[1] + 40 && p[0] > p[2] + 40)
+        (x < ia.width / 2 ? e.pink_left : e.pink_right) += 1;
       (x < ia.width / 2 ? e.bright_left : e.bright_right) += hi > 150 ? 1 : 0;
       e.y_min = std::min(e.y_min, y);
       e.y_max = std::max(e.y_max, y);
@@ -268,16 +272,19 @@ EyePixels eye_pixels(const FaceColours& colours) {
 TEST(FaceRender, OnTheHeadTheEyesShowThroughTheLidsAndCatchTheLight) {
   const EyePixels e = eye_pixels(FaceColours{});
   std::printf(
-      "eye pixels (front, 480 x 360): left %ld, right %ld; dark %ld, sclera %ld, rows %d-%d\n",
-      e.left, e.right, e.dark, e.sclera, e.y_min, e.y_max);
+      "eye pixels (front, 480 x 360): left %ld, right %ld; dark %ld, sclera %ld, pink %ld and "
+      "%ld, rows %d-%d\n",
+      e.left, e.right, e.dark, e.sclera, e.pink_left, e.pink_right, e.y_min, e.y_max);
   EXPECT_GT(e.left, 40);
   EXPECT_GT(e.right, 40);
   EXPECT_GT(e.dark, 20);
   EXPECT_GT(e.sclera, 10);
+  EXPECT_GE(e.pink_left, 3);
+  EXPECT_GE(e.pink_right, 3);
   EXPECT_GE(e.y_min, 0);
   EXPECT_LT(e.y_max, 180);  // the eyes sit in the upper half of the head's picture
   FaceColours black;
-  black.sclera = black.iris = black.pupil = Eigen::Vector3f::Zero();
+  black.sclera = black.iris = black.pupil = black.caruncle = Eigen::Vector3f::Zero();
   const EyePixels glint = eye_pixels(black);
   std::printf("black eyes: %ld and %ld pixels brighter than 150 (the highlights)\n",
               glint.bright_left, glint.bright_right);

@@ -997,7 +997,14 @@ def check_seams(meshes_dir):
 
 
 # ------------------------------------------------------------------- eyes
-EYE_PARTS = ("pupil", "iris", "sclera")
+EYE_PARTS = ("pupil", "iris", "sclera")     # together the eyeball's sphere
+CARUNCLE = "caruncle"                        # the lens in the medial corner
+# The palpebral fissure seen from the front, against published adult means
+# (assets/meshes/README.md, "Proportions"): intercanthal width en-en 31.4-40.6
+# mm and fissure length ex-en 25.4-34.0 mm across the populations there, each
+# range widened by 2.5 mm (about 1 SD) either side.
+INTERCANTHAL_MM = (28.9, 43.1)
+FISSURE_LENGTH_MM = (22.9, 36.5)
 
 
 def weld(verts, faces):
@@ -1015,12 +1022,13 @@ def weld(verts, faces):
 
 def check_eyes(meshes_dir):
     """eyes.obj: per eye (R = -X, L = +X) pupil, iris and sclera objects that
-    together close an outward sphere; returns {side: (centre, radius)}."""
+    together close an outward sphere, and a caruncle, a closed outward lens
+    medial to it; returns {side: (centre, radius, caruncle triangles)}."""
     objects = {name: (v, f) for name, v, f in
                read_obj(os.path.join(meshes_dir, "eyes.obj"))}
     check(sorted(objects) == sorted("eye_%s_%s" % (s, k) for s in "RL"
-                                    for k in EYE_PARTS),
-          "eyes.obj: objects eye_{R,L}_{pupil,iris,sclera}")
+                                    for k in EYE_PARTS + (CARUNCLE,)),
+          "eyes.obj: objects eye_{R,L}_{pupil,iris,sclera,caruncle}")
     eyes = {}
     for side in "RL":
         verts, faces = [], []
@@ -1050,9 +1058,14 @@ def check_eyes(meshes_dir):
         pupil = objects.get("eye_%s_pupil" % side, ([], []))[0]
         check(bool(pupil) and min(p[2] for p in pupil) > c[2] + 0.95 * r,
               "eye %s: the pupil looks forward (+Z)" % side)
-        eyes[side] = (c, r)
+        cv, cf = weld(*objects.get("eye_%s_%s" % (side, CARUNCLE), ([], [])))
+        medial = bool(cv) and all(abs(p[0]) < abs(c[0]) for p in cv)
+        check(bool(cf) and is_closed_oriented(cf) and signed_volume(cv, cf) > 0.0
+              and medial, "eye %s: the caruncle is a closed outward surface "
+              "medial to the eye's centre" % side)
+        eyes[side] = (c, r, [(cv[a], cv[b], cv[k]) for a, b, k in cf])
     if len(eyes) == 2:
-        (cr, _), (cl, _) = eyes["R"], eyes["L"]
+        (cr, _, _), (cl, _, _) = eyes["R"], eyes["L"]
         check(abs(cr[0] + cl[0]) < 1e-6 and abs(cr[1] - cl[1]) < 1e-6
               and abs(cr[2] - cl[2]) < 1e-6,
               "eyes: mirror images across x = 0")
@@ -1074,7 +1087,7 @@ def check_eyes_in_head(meshes_dir, name, eyes, band=True):
     each: with sclera on one side only an eye seems to look sideways, as the
     default head's eyes did before session 15 (4 medial rays; now 12)."""
     v, f = read_obj_merged(os.path.join(meshes_dir, name + ".obj"))
-    for side, (c, r) in sorted(eyes.items()):
+    for side, (c, r, _) in sorted(eyes.items()):
         near = [(v[a], v[b], v[c2]) for a, b, c2 in f
                 if max(abs(v[k][0] - c[0]) for k in (a, b, c2)) < r + 0.01
                 and max(abs(v[k][1] - c[1]) for k in (a, b, c2)) < r + 0.01]
@@ -1126,6 +1139,59 @@ def check_eyes_in_head(meshes_dir, name, eyes, band=True):
                                                   sclera_lateral))
 
 
+def check_fissures(meshes_dir, name, eyes):
+    """The palpebral fissures as a viewer sees them from the front: rays
+    along -Z on a 0.5 mm grid round each eye, one showing the eye where the
+    eyeball or the caruncle lies in front of the skin.  The canthi are the
+    medial- and lateral-most such rays; the intercanthal width (en-en), the
+    biocular width (ex-ex) and each fissure's length (ex-en) are checked
+    against INTERCANTHAL_MM and FISSURE_LENGTH_MM, and each fissure's height
+    is printed.  Returns {side: (en, ex)} in |x|, m."""
+    v, f = read_obj_merged(os.path.join(meshes_dir, name + ".obj"))
+    step = 0.0005
+    canthi = {}
+    for side, (c, r, caruncle) in sorted(eyes.items()):
+        sx = 1.0 if c[0] > 0.0 else -1.0
+        x_lo, x_hi = abs(c[0]) - 0.022, abs(c[0]) + 0.020
+        near = [(v[a], v[b], v[k]) for a, b, k in f
+                if all(x_lo - 0.002 < sx * v[q][0] < x_hi + 0.002
+                       and abs(v[q][1] - c[1]) < r + 0.004 for q in (a, b, k))]
+        shown = []
+        for i in range(int(round(x_lo / step)), int(round(x_hi / step)) + 1):
+            for j in range(-int(r / step), int(r / step) + 1):
+                X, y = i * step, c[1] + j * step
+                o = (sx * X, y, c[2] - 0.05)
+                t_skin = outermost_hit(near, o, (0.0, 0.0, 1.0))
+                t_car = outermost_hit(caruncle, o, (0.0, 0.0, 1.0))
+                rho2 = (X - abs(c[0])) ** 2 + (y - c[1]) ** 2
+                t_eye = 0.05 + math.sqrt(r * r - rho2) if rho2 < r * r else None
+                t_shown = max(t for t in (t_car, t_eye, -1.0) if t is not None)
+                if t_shown > 0.0 and (t_skin is None or t_shown > t_skin):
+                    shown.append((X, y))
+        if not check(bool(shown), "%s: eye %s shows from the front" % (name, side)):
+            continue
+        en, ex = min(p[0] for p in shown), max(p[0] for p in shown)
+        columns = {}
+        for X, y in shown:
+            columns.setdefault(round(X / step), []).append(y)
+        height = max(max(ys) - min(ys) + step for ys in columns.values())
+        lo, hi = FISSURE_LENGTH_MM
+        check(lo <= (ex - en) * 1e3 <= hi,
+              "%s: eye %s's fissure from the front: %.1f mm long, en at %.1f "
+              "and ex at %.1f mm from the midline, %.1f mm tall (length "
+              "%.1f-%.1f mm)" % (name, side, (ex - en) * 1e3, en * 1e3,
+                                 ex * 1e3, height * 1e3, lo, hi))
+        canthi[side] = (en, ex)
+    if len(canthi) == 2:
+        en_en = canthi["R"][0] + canthi["L"][0]
+        ex_ex = canthi["R"][1] + canthi["L"][1]
+        lo, hi = INTERCANTHAL_MM
+        check(lo <= en_en * 1e3 <= hi,
+              "%s: intercanthal width en-en %.1f mm (%.1f-%.1f), biocular "
+              "ex-ex %.1f mm" % (name, en_en * 1e3, lo, hi, ex_ex * 1e3))
+    return canthi
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--meshes", default=os.path.join(HERE, "..", "assets",
@@ -1167,6 +1233,7 @@ def main():
             if name == "head":
                 check_side_smoothness(m, name)
             check_eyes_in_head(m, name, eyes, band=name != "head_coarse")
+            check_fissures(m, name, eyes)
     print("assets: %d passed, %d failed" % (len(PASSES), len(FAILURES)))
     return 1 if FAILURES else 0
 

@@ -1768,34 +1768,61 @@ def build_face(skin, n_theta):
 # EYE_PUPIL_DEG half-angle, 4 mm wide), the iris (to EYE_IRIS_DEG, 12 mm
 # wide) and the sclera (the rest); the renderer colours them by name.
 #
+# The caruncle: a real fissure reaches about 4 mm medial of the globe, where
+# the caruncle (pink mucosa) fills its corner; without it the canthi could
+# not pass the eyeball's silhouette, and the fissure seen from the front was
+# 17.5 mm long with the canthi 50 mm apart (published 25-34 and 31-41 mm).
+# eyes.obj holds one per eye: a lens under the skin in the fissure's medial
+# corner (caruncle_mesh), fixed to the skull like the eyeballs.
+#
 # The head skin over an eye: along a ray from FACE_CENTRE that meets the
-# eyeball, with t_far the distance to its outer surface and delta the angle
-# (deg, on the eyeball) from the lid margin (> 0 outside the palpebral
+# eyeball or the caruncle, with t_far the distance to their outermost surface
+# and delta the distance (m, on the lids' chart: the front view of the skin
+# without eyes, eye_chart) from the lid margin (> 0 outside the palpebral
 # fissure, < 0 inside it), the skin radius is
-#   outside: r = smooth_max(r0, t_far + LID_MARGIN + LID_RISE s(delta / 25)),
-#   inside:  r = r_m + (t_far - FISSURE_DEPTH - r_m) s(-delta / 4),
+#   outside: r = smooth_max(r0, t_far + LID_MARGIN
+#                               + LID_RISE s(delta / LID_RISE_WIDTH)),
+#   inside:  r = r_m + (t_far - FISSURE_DEPTH - r_m) s(-delta / FISSURE_FOLD),
 # with r0 the skin radius without the eye, r_m the outside value at the
 # margin and s a smoothstep: the lids lie on the eyeball and thicken away
 # from their margins, and inside the fissure the skin folds FISSURE_DEPTH
-# behind the eyeball's surface, so the eye shows there and nowhere else.  The
+# behind the eye's surface, so the eye shows there and nowhere else.  The
 # surface is continuous (both branches meet at delta = 0, and far from the
-# eyeball's silhouette r0 wins).  The fissure is an almond on the eyeball:
-# from EYE_CANTHI[0] (medial) to EYE_CANTHI[1] (lateral) degrees of azimuth,
-# upper lid EYE_LIDS[0] and lower lid EYE_LIDS[1] degrees above/below the
-# canthal line at the middle, the lateral canthus EYE_CANTHAL_TILT higher.
+# eye's silhouette r0 wins; the caruncle lies CARUNCLE_DEPTH and more under
+# r0).  The fissure is an almond on the chart: from EYE_CANTHI[0] (medial
+# canthus) to EYE_CANTHI[1] (lateral), upper lid EYE_LIDS[0] above and lower
+# lid EYE_LIDS[1] below the canthal line at the middle.  The grid's vertices
+# nearest the margin snap onto the almond delta = LID_RIM_DELTA, far enough
+# inside it that the skin there is already behind the eye's surface: the
+# default head's 4 mm cells have no vertex inside the fissure's narrow
+# corners, and triangles between rim vertices on the margin itself closed
+# them (check_assets.py measures the fissures from the front).
 # ----------------------------------------------------------------------------
 EYE_CENTRE = (0.032, 0.031, 0.072)
 EYE_RADIUS = 0.012
 EYE_PUPIL_DEG = 9.6            # asin(2 / 12): a 4 mm pupil
 EYE_IRIS_DEG = 30.0            # asin(6 / 12): a 12 mm iris
-EYE_CANTHI = (-62.0, 80.0)     # azimuth on the eyeball, medial / lateral
-EYE_LIDS = (23.0, 27.0)        # upper lid above, lower lid below the canthi
-EYE_CANTHAL_TILT = 2.0         # lateral canthus this much higher (deg)
+EYE_CHART_Z = 0.082            # chart_ray's first guess of the skin's depth
+EYE_CANTHI = ((0.0165, 0.0298), (0.0450, 0.0323))  # chart (X, y) of en, ex (m)
+EYE_LIDS = (0.0027, 0.0034)    # upper lid above, lower lid below the canthal
+#                                line at the fissure's middle (m, chart)
 LID_MARGIN = 0.0006            # lid thickness over the eyeball at the margin
-LID_RISE = 0.0012              # ... and this much more 25 deg away from it
+LID_RISE = 0.0012              # ... and this much more LID_RISE_WIDTH away
+LID_RISE_WIDTH = 0.0050        #   from it (m, chart)
 FISSURE_DEPTH = 0.0020         # skin inside the fissure, behind the eyeball
+FISSURE_FOLD = 0.0008          #   reached this far inside the margin (chart)
 LID_SNAP = 0.45                # head vertices this near the rim snap on it (cells)
-LID_RIM_DELTA = -1.1           # the rim: where the lid meets the eyeball (deg)
+LID_RIM_DELTA = -0.0006       # the rim: where the lid meets the eyeball (chart)
+# The caruncle: a pink lens in the medial corner of the fissure, between the
+# eyeball and the nose, where a real fissure reaches about 4 mm past the
+# globe.  Its footprint is an ellipse on the chart (centre X, y; semi-axes);
+# its front lies CARUNCLE_DEPTH under the head's skin at the middle and
+# CARUNCLE_SINK deeper at the rim, its back CARUNCLE_THICK behind the front.
+CARUNCLE = ((0.0215, 0.0305), (0.0065, 0.0042))
+CARUNCLE_DEPTH = 0.0016
+CARUNCLE_SINK = 0.0030
+CARUNCLE_THICK = 0.0020
+CARUNCLE_RINGS = (5, 20)       # rings, segments
 EYE_RINGS = (2, 4, 14)         # latitude segments: pupil, iris, sclera
 EYE_SEGMENTS = 32              # longitude segments
 
@@ -1846,8 +1873,60 @@ def eye_part(centre, g0, g1, rings):
     return mesh
 
 
-def build_eyes():
-    """[(object name, mesh)]: per eye (R = -X first) pupil, iris, sclera."""
+def caruncle_mesh(sx, skin):
+    """The caruncle on side sx: a closed lens over its chart ellipse, front
+    at caruncle_front, back CARUNCLE_THICK (1 - rho^2) behind it, so the two
+    meet on the rim.  Wound counter-clockwise seen from outside."""
+    (cx, cy), (ax, ay) = CARUNCLE
+    rings, segments = CARUNCLE_RINGS
+    mesh = Mesh()
+
+    def point(rho, psi, back):
+        X = cx + ax * rho * math.cos(psi)
+        y = cy + ay * rho * math.sin(psi)
+        theta, phi = chart_ray(sx, X, y, skin)
+        r = caruncle_front(rho, skin.sample(theta, phi))
+        if back:
+            r -= CARUNCLE_THICK * (1.0 - rho * rho)
+        return add(FACE_CENTRE, mul(ray_dir(theta, phi), r))
+    index = {}
+    for back in (False, True):
+        index[(back, 0, 0)] = mesh.add_vertex(point(0.0, 0.0, back))
+        for k in range(1, rings):
+            for m in range(segments):
+                index[(back, k, m)] = mesh.add_vertex(point(
+                    k / rings, 2.0 * math.pi * m / segments, back))
+    for m in range(segments):                  # the rim, shared
+        index[(False, rings, m)] = index[(True, rings, m)] = mesh.add_vertex(
+            point(1.0, 2.0 * math.pi * m / segments, False))
+
+    def vid(back, k, m):
+        return index[(back, k, 0 if k == 0 else m % segments)]
+    for back in (False, True):
+        for k in range(rings):
+            for m in range(segments):
+                a, b = vid(back, k, m), vid(back, k, m + 1)
+                c, d = vid(back, k + 1, m + 1), vid(back, k + 1, m)
+                tris = [(a, d, c)] if k == 0 else [(a, d, c), (a, c, b)]
+                for t in tris:
+                    mesh.f.append(t if back else (t[0], t[2], t[1]))
+    # outward: the front faces away from FACE_CENTRE (flip all if not)
+    if signed_volume_of(mesh) < 0.0:
+        mesh.f = [(t[0], t[2], t[1]) for t in mesh.f]
+    return mesh
+
+
+def signed_volume_of(mesh):
+    vol = 0.0
+    for a, b, c in mesh.f:
+        pa, pb, pc = mesh.v[a], mesh.v[b], mesh.v[c]
+        vol += dot(pa, cross(pb, pc)) / 6.0
+    return vol
+
+
+def build_eyes(skin):
+    """[(object name, mesh)]: per eye (R = -X first) pupil, iris, sclera and
+    the caruncle in the fissure's medial corner."""
     objects = []
     for sx, c in eye_centres():
         side = "R" if sx < 0 else "L"
@@ -1858,6 +1937,7 @@ def build_eyes():
                                  EYE_RINGS[1])))
         objects.append(("eye_%s_sclera" % side,
                         eye_part(c, EYE_IRIS_DEG, 180.0, EYE_RINGS[2])))
+        objects.append(("eye_%s_caruncle" % side, caruncle_mesh(sx, skin)))
     return objects
 
 
@@ -1872,22 +1952,76 @@ def ray_sphere_far(o, d, c, radius):
     return -b + math.sqrt(disc)
 
 
-def fissure_delta(sx, local):
-    """Angle (deg) on the eyeball from the lid margin of the point `local`
-    (relative to the eye centre): < 0 inside the palpebral fissure."""
-    alpha = math.degrees(math.atan2(sx * local[0], local[2]))  # + lateral
-    beta = math.degrees(math.asin(max(-1.0, min(1.0, local[1] / EYE_RADIUS))))
-    lo, hi = EYE_CANTHI
-    half = 0.5 * (hi - lo)
-    s = (alpha - 0.5 * (hi + lo)) / half
-    canthal = EYE_CANTHAL_TILT * 0.5 * (1.0 + s)
+def eye_chart(d, r0):
+    """The lids' chart: (x, y) of the head's skin without eyes (radius r0)
+    along the ray from FACE_CENTRE along d.  Round the eyes that surface
+    faces forward, so the chart is smooth and one-to-one there, the
+    eyeball's silhouette included (a chart on the eyeball ends there), and
+    it is the front view of the face: the canthi are placed in it as a
+    viewer measures them."""
+    p = add(FACE_CENTRE, mul(d, r0))
+    return p[0], p[1]
+
+
+def chart_ray(sx, X, y, skin):
+    """(theta, phi) of the ray whose chart point is (sx X, y): fixed-point
+    iteration on the skin point's depth."""
+    z = EYE_CHART_Z
+    for _ in range(40):
+        theta, phi = angles_of((sx * X, y, z))
+        p = add(FACE_CENTRE, mul(ray_dir(theta, phi), skin.sample(theta, phi)))
+        if abs(p[2] - z) < 1e-9:
+            break
+        z = p[2]
+    return theta, phi
+
+
+def fissure_delta(sx, q):
+    """Distance (m, on the chart) of the chart point q = (x, y) from the lid
+    margin of the eye on side sx: < 0 inside the palpebral fissure.  The
+    fissure is an almond from the medial canthus EYE_CANTHI[0] to the
+    lateral one EYE_CANTHI[1] (X = sx x, lateral > 0), the upper lid
+    EYE_LIDS[0] above and the lower EYE_LIDS[1] below the canthal line at
+    the middle; the lids close on the medial canthus more bluntly than on
+    the lateral one, as a real fissure's do round the caruncle."""
+    (x0, y0), (x1, y1) = EYE_CANTHI
+    X, y = sx * q[0], q[1]
+    half = 0.5 * (x1 - x0)
+    s = (X - 0.5 * (x0 + x1)) / half
+    canthal = y0 + (y1 - y0) * 0.5 * (1.0 + s)
     if abs(s) >= 1.0:
-        return max((abs(s) - 1.0) * half, abs(beta - canthal) * 0.5)
-    up = canthal + EYE_LIDS[0] * (1.0 - s * s) ** 0.6
-    low = canthal - EYE_LIDS[1] * (1.0 - s * s) ** 0.8
-    if low < beta < up:
-        return -min(beta - low, up - beta, (1.0 - abs(s)) * half)
-    return max(low - beta, beta - up)
+        return max((abs(s) - 1.0) * half, abs(y - canthal) * 0.5)
+    # a blunt medial corner (round the caruncle), a sharp lateral one
+    blunt = 0.55 if s < 0.0 else 1.0
+    up = canthal + EYE_LIDS[0] * (1.0 - s * s) ** (0.6 * blunt)
+    low = canthal - EYE_LIDS[1] * (1.0 - s * s) ** (0.8 * blunt)
+    if low < y < up:
+        return -min(y - low, up - y, (1.0 - abs(s)) * half)
+    return max(low - y, y - up)
+
+
+def caruncle_rho(sx, q):
+    """The caruncle's elliptic radius at chart point q (0 at its middle, 1 on
+    its rim)."""
+    (cx, cy), (ax, ay) = CARUNCLE
+    return math.hypot((sx * q[0] - cx) / ax, (q[1] - cy) / ay)
+
+
+def caruncle_front(rho, r0):
+    """Radius of the caruncle's front along a ray whose head skin (without
+    eyes) is at r0, at elliptic radius rho < 1."""
+    return r0 - CARUNCLE_DEPTH - CARUNCLE_SINK * rho * rho
+
+
+def eye_hit(sx, c, d, r0):
+    """Outermost radius along d of the eyeball at c and the caruncle on side
+    sx (the surface the lids lie on and the fissure shows), or None."""
+    t_far = ray_sphere_far(FACE_CENTRE, d, c, EYE_RADIUS)
+    rho = caruncle_rho(sx, eye_chart(d, r0))
+    if rho < 1.0:
+        t_car = caruncle_front(rho, r0)
+        t_far = t_car if t_far is None else max(t_far, t_car)
+    return t_far
 
 
 def eye_skin_radius(theta, phi, r0):
@@ -1896,34 +2030,34 @@ def eye_skin_radius(theta, phi, r0):
     d = ray_dir(theta, phi)
     r = r0
     for sx, c in eye_centres():
-        t_far = ray_sphere_far(FACE_CENTRE, d, c, EYE_RADIUS)
+        t_far = eye_hit(sx, c, d, r0)
         if t_far is None:
             continue
-        local = sub(add(FACE_CENTRE, mul(d, t_far)), c)
-        delta = fissure_delta(sx, local)
-        lid = t_far + LID_MARGIN + LID_RISE * smoothstep(0.0, 25.0,
-                                                         max(delta, 0.0))
+        delta = fissure_delta(sx, eye_chart(d, r0))
+        lid = t_far + LID_MARGIN + LID_RISE * smoothstep(
+            0.0, LID_RISE_WIDTH, max(delta, 0.0))
         outside = smooth_max(r0, lid, 0.002)
         if delta >= 0.0:
             r = outside
         else:
             r = outside + (t_far - FISSURE_DEPTH - outside) * smoothstep(
-                0.0, 4.0, -delta)
+                0.0, FISSURE_FOLD, -delta)
     return r
 
 
-def lid_delta(theta, phi):
-    """fissure_delta of the eyeball point the head's ray (theta, phi) meets
-    (deg), or None when it meets no eye."""
+def lid_delta(theta, phi, skin):
+    """fissure_delta of the head's ray (theta, phi) where it meets an eye
+    (eyeball or caruncle), or None."""
     d = ray_dir(theta, phi)
+    q = eye_chart(d, skin.sample(theta, phi))
     for sx, c in eye_centres():
-        t_far = ray_sphere_far(FACE_CENTRE, d, c, EYE_RADIUS)
-        if t_far is not None:
-            return fissure_delta(sx, sub(add(FACE_CENTRE, mul(d, t_far)), c))
+        if (ray_sphere_far(FACE_CENTRE, d, c, EYE_RADIUS) is not None
+                or caruncle_rho(sx, q) < 1.0):
+            return fissure_delta(sx, q)
     return None
 
 
-def snap_to_lid_margin(theta, phi, reach):
+def snap_to_lid_margin(theta, phi, reach, skin):
     """(theta, phi) moved onto the lid's rim when it lies within `reach`
     degrees of it (in theta, phi), else as given.
 
@@ -1938,7 +2072,7 @@ def snap_to_lid_margin(theta, phi, reach):
     differences); a point where that does not converge (at the canthi delta
     is not smooth) keeps its place."""
     def excess(t, p):
-        d = lid_delta(t, p)
+        d = lid_delta(t, p, skin)
         return None if d is None else d - LID_RIM_DELTA
     e = excess(theta, phi)
     if e is None:
@@ -1996,7 +2130,7 @@ def build_head(skin, n_theta):
 
     def add_point(theta, phi, region, dy=0.0):
         theta, phi = snap_to_lid_margin(theta, phi,
-                                        LID_SNAP * min(step, row_step))
+                                        LID_SNAP * min(step, row_step), skin)
         r = eye_skin_radius(theta, phi, skin.sample(theta, phi))
         p = add(FACE_CENTRE, mul(ray_dir(theta, phi), r))
         sheet.v.append((p[0], p[1] + dy, p[2]))
@@ -2191,14 +2325,16 @@ def write_face(out, name, sheet, header):
 def write_heads(out, bones, resolutions):
     """The closed heads: head_coarse, head, head_fine (the faces' columns
     and rows at the front, continued round the head)."""
-    write_text(os.path.join(out, "eyes.obj"), obj_text(
-        build_eyes(), ["jawsim eyeballs, fixed to the skull: per eye (R = -X, "
-                       "L = +X) pupil, iris and sclera, which together close "
-                       "a sphere of radius %.1f mm" % (EYE_RADIUS * 1000.0)]
-        + FRAME_NOTE))
     env = head_envelope([as_float_mesh(b) for b in bones])
     skin = skin_radius_grid(env, head_tissue_thickness)
     smooth_side_of_face(skin, env)
+    write_text(os.path.join(out, "eyes.obj"), obj_text(
+        build_eyes(skin), ["jawsim eyeballs, fixed to the skull: per eye "
+                           "(R = -X, L = +X) pupil, iris and sclera, which "
+                           "together close a sphere of radius %.1f mm, and "
+                           "the caruncle, a lens in the fissure's medial "
+                           "corner" % (EYE_RADIUS * 1000.0)]
+        + FRAME_NOTE))
     for name, n_theta in resolutions:
         sheet = build_head(skin, n_theta)
         header = ["jawsim head skin (outer layer): closed over the head, "

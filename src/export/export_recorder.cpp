@@ -2,6 +2,7 @@
 
 #include "jawsim/base/g17.hpp"
 #include "jawsim/base/output_file.hpp"
+#include "jawsim/face/eye_colours.hpp"
 #include "jawsim/face/lip_field.hpp"
 
 #include <Eigen/Geometry>
@@ -36,9 +37,6 @@ RigidPart merged_part(const std::string& name, ExportGroup group,
 }
 
 // Linear RGB close to the renderer's eye colours (FaceColours).
-constexpr std::array<float, 4> kScleraRgba{0.93f, 0.91f, 0.87f, 1.0f};
-constexpr std::array<float, 4> kIrisRgba{0.33f, 0.22f, 0.13f, 1.0f};
-constexpr std::array<float, 4> kPupilRgba{0.03f, 0.03f, 0.03f, 1.0f};
 
 void add_eye_parts(const Scene& scene, std::vector<RigidPart>& parts) {
   for (const TriangleMesh& m : scene.eyes) {
@@ -58,9 +56,8 @@ RigidPart eye_part(const std::string& name, std::vector<Vec3> p_B,
   RigidPart part;
   part.name = name;
   part.group = ExportGroup::kEyes;
-  part.rgba = name.find("pupil") != std::string::npos  ? kPupilRgba
-              : name.find("iris") != std::string::npos ? kIrisRgba
-                                                       : kScleraRgba;
+  const std::array<float, 3> rgb = eye_part_rgb(eye_part_of(name));
+  part.rgba = {rgb[0], rgb[1], rgb[2], 1.0f};
   part.roughness = 0.15f;
   part.p_B = std::move(p_B);
   part.triangles = std::move(triangles);

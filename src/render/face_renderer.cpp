@@ -15,8 +15,12 @@
 namespace jawsim::render {
 
 Eigen::Vector3f eye_colour(const std::string& object_name, const FaceColours& colours) {
-  if (object_name.find("pupil") != std::string::npos) return colours.pupil;
-  if (object_name.find("iris") != std::string::npos) return colours.iris;
+  switch (eye_part_of(object_name)) {
+    case EyePart::kPupil: return colours.pupil;
+    case EyePart::kIris: return colours.iris;
+    case EyePart::kCaruncle: return colours.caruncle;
+    case EyePart::kSclera: break;
+  }
   return colours.sclera;
 }
 

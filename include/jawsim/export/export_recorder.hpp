@@ -46,8 +46,8 @@ DeformingMesh food_mesh(const std::vector<Vec3>& rest, std::vector<std::array<in
 std::vector<RigidPart> rig_parts(const Scene& scene);
 
 /// An eye part (an object of `skin.face.eyes`, fixed in the skull) as exported: group
-/// eyes, colour by name as the renderer's (pupil, iris, else sclera), roughness 0.15
-/// (a wet surface that catches the viewer's light).
+/// eyes, colour by name as the renderer's (eye_colours.hpp: pupil, iris, caruncle, else sclera),
+/// roughness 0.15 (a wet surface that catches the viewer's light).
 RigidPart eye_part(const std::string& name, std::vector<Vec3> p_B,
                    std::vector<std::array<int, 3>> triangles);
 

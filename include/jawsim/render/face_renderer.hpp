@@ -32,6 +32,7 @@
 /// work. Most of it is llvmpipe's single-threaded vertex and triangle setup; without
 /// MSAA a frame takes about 10 ms. CPU work on our side (normals, buffers) is < 1 ms.
 
+#include "jawsim/face/eye_colours.hpp"
 #include "jawsim/face/face_skin.hpp"
 #include "jawsim/face/lip_field.hpp"
 #include "jawsim/lattice/body.hpp"
@@ -86,13 +87,14 @@ struct FaceColours {
   Eigen::Vector3f bone = Eigen::Vector3f(0.74f, 0.71f, 0.64f);
   Eigen::Vector3f inner = Eigen::Vector3f(0.62f, 0.24f, 0.26f);  ///< inner layer (muscle)
   Eigen::Vector3f tongue = Eigen::Vector3f(0.70f, 0.33f, 0.35f);
-  Eigen::Vector3f sclera = Eigen::Vector3f(0.93f, 0.91f, 0.87f);
-  Eigen::Vector3f iris = Eigen::Vector3f(0.33f, 0.22f, 0.13f);  ///< brown
-  Eigen::Vector3f pupil = Eigen::Vector3f(0.03f, 0.03f, 0.03f);
+  Eigen::Vector3f sclera = Eigen::Vector3f(eye_part_rgb(EyePart::kSclera).data());
+  Eigen::Vector3f iris = Eigen::Vector3f(eye_part_rgb(EyePart::kIris).data());  ///< brown
+  Eigen::Vector3f pupil = Eigen::Vector3f(eye_part_rgb(EyePart::kPupil).data());
+  Eigen::Vector3f caruncle = Eigen::Vector3f(eye_part_rgb(EyePart::kCaruncle).data());
 };
 
-/// An eye mesh's colour from its object name: "pupil" or "iris" in it picks that colour,
-/// anything else is sclera.
+/// An eye mesh's colour from its object name (eye_part_of): "pupil", "iris" or
+/// "caruncle" in it picks that colour, anything else is sclera.
 Eigen::Vector3f eye_colour(const std::string& object_name, const FaceColours& colours);
 
 struct FaceRenderOptions {
