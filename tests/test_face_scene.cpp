@@ -7,6 +7,7 @@
 #include "jawsim/lattice/blend_frames.hpp"
 #include "jawsim/lattice/forces.hpp"
 #include "jawsim/run/simulation.hpp"
+#include "jawsim/run/skin_stepper.hpp"
 
 #include "former_eat_integrator.hpp"
 
@@ -133,6 +134,30 @@ TEST(FaceScene, TheBundledHeadSceneLoadsTheHeadAndItsEyes) {
   EXPECT_EQ(scene.face->model.node_count(), 5483);
   EXPECT_EQ(scene.eyes.size(), 8u);  // pupil, iris, sclera, caruncle per eye
   ASSERT_TRUE(scene.jaw);
+}
+
+// integrator.linear_solver "auto" (the default): CHOLMOD on chew.json's own head_coarse
+// (1512 nodes) and on face (3095), CG on face_fine (25320 nodes, above kAutoCgNodes),
+// CHOLMOD again on face_fine in rest mode (a static solve at every frame); a named solver
+// is kept whatever the size.
+TEST(FaceScene, TheAutoLinearSolverPicksBySizeAndKeepsRestModeOnCholmod) {
+  std::ifstream in(kAssets + "/scenes/chew.json");
+  json base = json::parse(in);
+  base["integrator"].erase("linear_solver");
+  const auto solver_for = [&](const std::string& mesh, bool rest, const char* requested) {
+    json j = base;
+    j["skin"]["face"]["mesh"] = kAssets + "/meshes/" + mesh;
+    if (requested) j["integrator"]["linear_solver"] = requested;
+    if (rest) j["rest"] = {{"solver", "newton"}};
+    const Scene scene = parse_scene(j.dump(), kAssets + "/scenes/chew.json");
+    return skin_integrator_config(scene).linear_solver;
+  };
+  EXPECT_EQ(solver_for("head_coarse.glb", false, nullptr), LinearSolverKind::kCholmod);
+  EXPECT_EQ(solver_for("face.glb", false, "auto"), LinearSolverKind::kCholmod);
+  EXPECT_EQ(solver_for("face_fine.glb", false, nullptr), LinearSolverKind::kCg);
+  EXPECT_EQ(solver_for("face_fine.glb", true, nullptr), LinearSolverKind::kCholmod);
+  EXPECT_EQ(solver_for("face_fine.glb", false, "cholmod"), LinearSolverKind::kCholmod);
+  EXPECT_EQ(solver_for("face_coarse.glb", true, "cg"), LinearSolverKind::kCg);
 }
 
 // skin.face.blend_field names one of two fields; harmonic_*_m are positive distances.

@@ -102,8 +102,8 @@ TEST(SceneErrors, EachValidationNamesKeyAndProblem) {
        "s.json: integrator.method: unknown method 'leapfrog' (expected euler, midpoint, rk4, "
        "backward_euler or bdf2)"},
       {"/integrator/linear_solver", "lu",
-       "s.json: integrator.linear_solver: unknown linear solver 'lu' (expected ldlt, cholmod or "
-       "cg)"},
+       "s.json: integrator.linear_solver: unknown linear solver 'lu' (expected ldlt, cholmod, cg "
+       "or auto)"},
       {"/integrator/cg_tolerance", 1.0,
        "s.json: integrator.cg_tolerance: must be in (0, 1), got 1"},
       {"/integrator/cg_tolerance", 0.0, "s.json: integrator.cg_tolerance: must be > 0, got 0"},

@@ -97,9 +97,19 @@ std::optional<RestSolver> rest_solver_from_name(const std::string& name) {
   return std::nullopt;
 }
 
+namespace {
+
+// The config with its linear solver request resolved for this lattice's dynamic steps.
+IntegratorConfig resolved(IntegratorConfig config, const SkinModel& model) {
+  config.linear_solver = resolve_linear_solver(config.linear_solver, model.node_count(), false);
+  return config;
+}
+
+}  // namespace
+
 Integrator::Integrator(const SkinModel& model, const IntegratorConfig& config)
     : model_(model),
-      config_(config),
+      config_(resolved(config, model)),
       ws_(model.node_count()),
       incidence_(model),
       active_(model, incidence_),

@@ -28,20 +28,28 @@ const char* linear_solver_name(LinearSolverKind kind) {
     case LinearSolverKind::kLdlt: return "ldlt";
     case LinearSolverKind::kCholmod: return "cholmod";
     case LinearSolverKind::kCg: return "cg";
+    case LinearSolverKind::kAuto: return "auto";
   }
   return "?";
 }
 
 std::optional<LinearSolverKind> linear_solver_from_name(const std::string& name) {
-  for (LinearSolverKind k :
-       {LinearSolverKind::kLdlt, LinearSolverKind::kCholmod, LinearSolverKind::kCg}) {
+  for (LinearSolverKind k : {LinearSolverKind::kLdlt, LinearSolverKind::kCholmod,
+                             LinearSolverKind::kCg, LinearSolverKind::kAuto}) {
     if (name == linear_solver_name(k)) return k;
   }
   return std::nullopt;
 }
 
+LinearSolverKind resolve_linear_solver(LinearSolverKind requested, int node_count,
+                                       bool static_every_frame) {
+  if (requested != LinearSolverKind::kAuto) return requested;
+  if (static_every_frame || node_count <= kAutoCgNodes) return LinearSolverKind::kCholmod;
+  return LinearSolverKind::kCg;
+}
+
 NewtonMatrix::NewtonMatrix(const SkinModel& model, LinearSolverKind kind)
-    : model_(model), kind_(kind) {
+    : model_(model), kind_(resolve_linear_solver(kind, model.node_count(), false)) {
   build_pattern();
   const int n3 = unknowns();
   b_p_ = Eigen::VectorXd::Zero(n3);

@@ -69,12 +69,19 @@ void check_bullet_can_express(const Scene& scene) {
   }
 }
 
+IntegratorConfig skin_integrator_config(const Scene& scene) {
+  IntegratorConfig c = scene.integrator;
+  c.linear_solver =
+      resolve_linear_solver(c.linear_solver, scene.skin->node_count(), scene.rest.enabled);
+  return c;
+}
+
 std::unique_ptr<SkinStepper> make_skin_stepper(const Scene& scene) {
   check_bullet_can_express(scene);
   if (scene.skin_backend == SkinBackend::kBullet) {
     return std::make_unique<BulletStepper>(*scene.skin, bullet_skin_config(scene.integrator));
   }
-  return std::make_unique<IntegratorStepper>(*scene.skin, scene.integrator);
+  return std::make_unique<IntegratorStepper>(*scene.skin, skin_integrator_config(scene));
 }
 
 }  // namespace jawsim

@@ -48,7 +48,8 @@ IntegratorConfig read_integrator(const JsonReader& r) {
     c.linear_solver =
         l->as_choice<LinearSolverKind>("linear solver", {{"ldlt", LinearSolverKind::kLdlt},
                                                          {"cholmod", LinearSolverKind::kCholmod},
-                                                         {"cg", LinearSolverKind::kCg}});
+                                                         {"cg", LinearSolverKind::kCg},
+                                                         {"auto", LinearSolverKind::kAuto}});
   }
   c.newton_tol_m = r.number("newton_tol_m", c.newton_tol_m, Range::kPositive);
   c.newton_max_iterations = r.integer("newton_max_iterations", c.newton_max_iterations, 1, 1000);

@@ -85,8 +85,10 @@ struct IntegratorConfig {
   double newton_tol_m = 1e-7;
   /// Implicit methods: Newton iterations per step attempt before it counts as failed.
   int newton_max_iterations = 12;
-  /// Implicit methods and the static solve: how A y = b is solved (newton_matrix.hpp).
-  LinearSolverKind linear_solver = LinearSolverKind::kCholmod;
+  /// Implicit methods and the static solve: how A y = b is solved (newton_matrix.hpp);
+  /// kAuto picks by the lattice's size (resolve_linear_solver; the Integrator resolves
+  /// it as for dynamic steps, the run stage for rest mode).
+  LinearSolverKind linear_solver = LinearSolverKind::kAuto;
   /// cg: relative residual at which each linear solve stops, in (0, 1) (an inexact
   /// Newton step: the outer iteration converges linearly at about this rate, and the
   /// increment test still decides convergence).

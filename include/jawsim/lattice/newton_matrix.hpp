@@ -41,10 +41,27 @@ namespace jawsim {
 
 class CholmodFactor;
 
-enum class LinearSolverKind { kLdlt, kCholmod, kCg };
+/// How A y = b is solved. kAuto is a request, not a solver: resolve_linear_solver turns
+/// it into kCholmod or kCg before a matrix is made.
+enum class LinearSolverKind { kLdlt, kCholmod, kCg, kAuto };
 
-const char* linear_solver_name(LinearSolverKind kind);  ///< "ldlt", "cholmod", "cg"
+const char* linear_solver_name(LinearSolverKind kind);  ///< "ldlt", "cholmod", "cg", "auto"
 std::optional<LinearSolverKind> linear_solver_from_name(const std::string& name);
+
+/// kAuto's choice on a lattice of `node_count` nodes: CHOLMOD up to kAutoCgNodes nodes and
+/// for lattices solved for their static equilibrium at every frame (rest mode: its K has
+/// no mass term and is near singular where the skin buckles, where CG's iterations grow
+/// without bound or break down, while a factorization shifts it; solve_static), else
+/// CG. Measured on chew.json (BDF2 at 1/30 s, 3.2 s, whole run, CPU): CHOLMOD is faster
+/// on the 845- to 3095-node lattices (0.20 against 0.35 s on face_coarse, 1.07 against
+/// 1.33 s on face) and slower from 5483 nodes (head: 4.38 against 1.88 s; face_fine:
+/// 27.6 against 20.8 s; head_fine: 165 against 37 s): its old factorizations stop
+/// converging on the finer lattices' light nodes and it refactors at nearly every step
+/// (107 factorizations in 96 steps on head, 4 on head_coarse), while CG's exact Newton
+/// takes 1.1 iterations a step. Any other request is returned as it is.
+inline constexpr int kAutoCgNodes = 4000;
+LinearSolverKind resolve_linear_solver(LinearSolverKind requested, int node_count,
+                                       bool static_every_frame);
 
 class NewtonMatrix {
  public:

@@ -34,6 +34,11 @@ class SkinStepper {
 /// per-node sleeping (integrator.sleeping). Does nothing for the lattice backend.
 void check_bullet_can_express(const Scene& scene);
 
+/// The scene's integrator settings for its lattice skin, with `integrator.linear_solver`
+/// "auto" resolved (resolve_linear_solver: by the lattice's node count, CHOLMOD in rest
+/// mode). summary.json reports the resolved solver.
+IntegratorConfig skin_integrator_config(const Scene& scene);
+
 /// The stepper for the scene's skin backend, over *scene.skin (which must outlive it).
 /// Checks check_bullet_can_express first.
 std::unique_ptr<SkinStepper> make_skin_stepper(const Scene& scene);
