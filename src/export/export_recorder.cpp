@@ -36,8 +36,6 @@ RigidPart merged_part(const std::string& name, ExportGroup group,
   return part;
 }
 
-// Linear RGB close to the renderer's eye colours (FaceColours).
-
 void add_eye_parts(const Scene& scene, std::vector<RigidPart>& parts) {
   for (const TriangleMesh& m : scene.eyes) {
     const std::string name = is_eye_part(m.name) ? m.name : "eye_" + m.name;

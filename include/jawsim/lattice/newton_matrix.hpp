@@ -52,8 +52,8 @@ std::optional<LinearSolverKind> linear_solver_from_name(const std::string& name)
 /// for lattices solved for their static equilibrium at every frame (rest mode: its K has
 /// no mass term and is near singular where the skin buckles, where CG's iterations grow
 /// without bound or break down, while a factorization shifts it; solve_static), else
-/// CG. Measured on chew.json (BDF2 at 1/30 s, 3.2 s, whole run, CPU): CHOLMOD is faster
-/// on the 845- to 3095-node lattices (0.20 against 0.35 s on face_coarse, 1.07 against
+/// CG. Measured on chew.json (BDF2 at 1/30 s, 3.2 s, whole run, wall time): CHOLMOD is
+/// faster on the 845- to 3095-node lattices (0.20 against 0.35 s on face_coarse, 1.07 against
 /// 1.33 s on face) and slower from 5483 nodes (head: 4.38 against 1.88 s; face_fine:
 /// 27.6 against 20.8 s; head_fine: 165 against 37 s): its old factorizations stop
 /// converging on the finer lattices' light nodes and it refactors at nearly every step
