@@ -756,6 +756,54 @@ def check_landmark_depths(meshes_dir, name):
               % (name, lm, depth, table, LANDMARK_TOLERANCE_MM))
 
 
+# Facial heights against the widths' table (Table 9 of Maxillofac Plast Reconstr Surg
+# 2019, assets/meshes/README.md "Proportions"): (mean, SD) of its two groups of adults;
+# a head passes within 2 SD of either group's mean.
+FACIAL_HEIGHTS_MM = (("n-sn", (51.0, 1.9), (47.6, 3.1)),
+                     ("sn-sto", (25.5, 1.3), (24.0, 2.5)),
+                     ("sn-me", (76.4, 3.6), (69.5, 4.8)))
+
+
+def check_facial_heights(meshes_dir, name):
+    """Nasal height n-sn, upper lip height sn-sto and lower face height sn-me
+    of the skin's midline, against FACIAL_HEIGHTS_MM.  Soft nasion and soft
+    menton are the skin points nearest the bone landmarks of the depth table;
+    subnasale the deepest point of the midline profile (forward rays from
+    (0, y, 0), 0.5 mm apart) between the upper lip and the nose's tip (the
+    profile's most prominent point); stomion the mean height of the mouth
+    slit's boundary vertices within 3 mm of the midline."""
+    pts = landmark_points(meshes_dir)
+    v, f = read_obj_merged(os.path.join(meshes_dir, name + ".obj"))
+    skin = TriangleGrid([(v[a], v[b], v[c]) for a, b, c in f])
+    nasion = skin.nearest(pts["nasion"], max_dist=0.04)[1]
+    menton = skin.nearest(pts["menton"], max_dist=0.04)[1]
+    front = [(v[a], v[b], v[c]) for a, b, c in f
+             if min(v[q][2] for q in (a, b, c)) > 0.02
+             and min(abs(v[q][0]) for q in (a, b, c)) < 0.01
+             and -0.04 < v[a][1] < 0.03]
+    profile = []
+    for k in range(-60, 41):
+        t = outermost_hit(front, (0.0, 0.0005 * k, 0.0), (0.0, 0.0, 1.0))
+        if t is not None:
+            profile.append((0.0005 * k, t))
+    tip = max(profile, key=lambda p: p[1])
+    subnasale = min((p for p in profile if -0.025 < p[0] < tip[0]),
+                    key=lambda p: p[1])[0]
+    directed = edge_counts(f)
+    slit = [v[a][1] for (a, b) in directed if (b, a) not in directed
+            and abs(v[a][0]) < 0.003 and -0.06 < v[a][1] < 0.0]
+    if not check(bool(slit), "%s: the mouth slit's midline found" % name):
+        return
+    stomion = sum(slit) / len(slit)
+    heights = {"n-sn": nasion[1] - subnasale, "sn-sto": subnasale - stomion,
+               "sn-me": subnasale - menton[1]}
+    for what, (m1, s1), (m2, s2) in FACIAL_HEIGHTS_MM:
+        lo, hi = min(m1 - 2 * s1, m2 - 2 * s2), max(m1 + 2 * s1, m2 + 2 * s2)
+        h = heights[what] * 1e3
+        check(lo <= h <= hi, "%s: facial height %s %.1f mm (published %.1f +- %.1f "
+              "and %.1f +- %.1f; %.1f-%.1f)" % (name, what, h, m1, s1, m2, s2, lo, hi))
+
+
 # Smooth where a face is smooth: on the side of head.obj's face (azimuth 30-85 deg from the
 # generator's ray centre, elevation -30..20 deg: the cheeks and the jaw angle, clear of the
 # eyes, ears, lips and nose) no vertex may be sharper than this, as estimated by the
@@ -1230,6 +1278,7 @@ def main():
             v, f, regions = check_face(m, name, grid, stride)
             check_glb(m, name, v, f, regions)
             check_landmark_depths(m, name)
+            check_facial_heights(m, name)
             if name == "head":
                 check_side_smoothness(m, name)
             check_eyes_in_head(m, name, eyes, band=name != "head_coarse")
