@@ -2061,16 +2061,18 @@ def snap_to_lid_margin(theta, phi, reach, skin):
     """(theta, phi) moved onto the lid's rim when it lies within `reach`
     degrees of it (in theta, phi), else as given.
 
-    The head's grid cells (about 3 mm, 14 deg of the eyeball) are coarse
-    against the fissure (about 10 mm tall): without the snap its rim runs
-    along whichever grid vertices fall inside, a staircase.  Every vertex
-    within `reach` (LID_SNAP of a cell) moves onto the almond delta =
-    LID_RIM_DELTA, just inside the margin, where the skin meets the eyeball
+    The head's grid cells (about 3-4 mm) are coarse against the fissure
+    (about 10 mm tall): without the snap its rim runs along whichever grid
+    vertices fall inside, a staircase.  Every vertex within `reach`
+    (LID_SNAP of a cell) moves onto the almond delta = LID_RIM_DELTA inside
+    the margin, where the skin is already behind the eye's surface
     (eye_skin_radius: LID_MARGIN above it at delta 0, FISSURE_DEPTH below
-    it 4 deg inside), so the rim the eye shows through is a polygon with its
-    corners on the almond.  Newton on delta along its gradient (central
-    differences); a point where that does not converge (at the canthi delta
-    is not smooth) keeps its place."""
+    it FISSURE_FOLD inside), so the rim the eye shows through is a polygon
+    with its corners on the almond, and the triangles spanning the
+    fissure's narrow corners, which hold no vertex inside, lie behind the
+    eye.  Newton on delta along its gradient (central differences); a point
+    where that does not converge (at the canthi delta is not smooth) keeps
+    its place."""
     def excess(t, p):
         d = lid_delta(t, p, skin)
         return None if d is None else d - LID_RIM_DELTA
