@@ -257,10 +257,9 @@ void read_skin(const JsonReader& r, Scene& scene, SkinModel& model, const Vec3& 
     read_grid_lattice(r.at("grid"), scene.initial, model);
   } else {
     const fs::path scene_dir = fs::path(scene.file).parent_path();
-    auto face =
-        std::make_shared<FaceSkin>(read_face(r.at("face"), scene_dir, gravity, scene.eyes,
-                                             scene.jaw ? scene.jaw->geometry.get() : nullptr,
-                                             scene.warnings));
+    auto face = std::make_shared<FaceSkin>(
+        read_face(r.at("face"), scene_dir, gravity, scene.eyes,
+                  scene.jaw ? scene.jaw->geometry.get() : nullptr, scene.warnings));
     scene.initial = face->initial;
     model = face->model;
     scene.face = std::move(face);
@@ -368,8 +367,8 @@ Scene parse_scene(const std::string& json_text, const std::string& file_label) {
   Scene scene;
   scene.file = file_label;
   const JsonReader root(doc, "", scene.file);
-  root.expect_object({"name", "duration_s", "fps", "gravity", "integrator", "rest",
-                      "start_at_rest", "skin", "kinematic_motion", "jaw", "food", "output"});
+  root.expect_object({"name", "duration_s", "fps", "gravity", "integrator", "rest", "start_at_rest",
+                      "skin", "kinematic_motion", "jaw", "food", "output"});
   scene.name = root.string("name", "");
   scene.duration_s = root.number("duration_s", scene.duration_s, Range::kPositive);
   scene.fps = root.integer("fps", scene.fps, 1, 100000);
