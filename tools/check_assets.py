@@ -24,6 +24,7 @@ Exit status 0 when all checks pass, 1 otherwise.
 
 import argparse
 import filecmp
+import functools
 import json
 import math
 import os
@@ -688,6 +689,7 @@ def outermost_hit(tris, o, d):
     return best
 
 
+@functools.lru_cache(maxsize=None)  # the bones' landmarks: one cast per run
 def landmark_points(meshes_dir):
     """The landmarks on the bundled bones (metres).  Mid-sagittal ones from
     the anterior profile: the outermost hit of a forward ray (+Z) from

@@ -1911,17 +1911,9 @@ def caruncle_mesh(sx, skin):
                 for t in tris:
                     mesh.f.append(t if back else (t[0], t[2], t[1]))
     # outward: the front faces away from FACE_CENTRE (flip all if not)
-    if signed_volume_of(mesh) < 0.0:
-        mesh.f = [(t[0], t[2], t[1]) for t in mesh.f]
+    if mesh.signed_volume() < 0.0:
+        mesh.flip()
     return mesh
-
-
-def signed_volume_of(mesh):
-    vol = 0.0
-    for a, b, c in mesh.f:
-        pa, pb, pc = mesh.v[a], mesh.v[b], mesh.v[c]
-        vol += dot(pa, cross(pb, pc)) / 6.0
-    return vol
 
 
 def build_eyes(skin):
@@ -2049,11 +2041,10 @@ def lid_delta(theta, phi, skin):
     """fissure_delta of the head's ray (theta, phi) where it meets an eye
     (eyeball or caruncle), or None."""
     d = ray_dir(theta, phi)
-    q = eye_chart(d, skin.sample(theta, phi))
+    r0 = skin.sample(theta, phi)
     for sx, c in eye_centres():
-        if (ray_sphere_far(FACE_CENTRE, d, c, EYE_RADIUS) is not None
-                or caruncle_rho(sx, q) < 1.0):
-            return fissure_delta(sx, q)
+        if eye_hit(sx, c, d, r0) is not None:
+            return fissure_delta(sx, eye_chart(d, r0))
     return None
 
 

@@ -89,11 +89,4 @@ float lip_weight_of(float field) {
   return static_cast<float>(1.0 - smoothstep(kLipEdges[0], kLipEdges[1], field));
 }
 
-std::vector<float> lip_weights(const Eigen::VectorXd& rest_x_W,
-                               const std::vector<std::array<int, 3>>& triangles) {
-  std::vector<float> w = lip_field(rest_x_W, triangles);
-  for (float& q : w) q = lip_weight_of(q);
-  return w;
-}
-
 }  // namespace jawsim

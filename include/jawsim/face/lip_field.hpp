@@ -34,8 +34,5 @@ float lip_weight_of(float field);
 /// lip_field, or empty when no node lies inside the lips (a sheet without a mouth).
 std::vector<float> lip_field_if_any(const Eigen::VectorXd& rest_x_W,
                                     const std::vector<std::array<int, 3>>& triangles);
-/// Lip weight per skin node, 0 skin ... 1 lip: lip_weight_of(lip_field).
-std::vector<float> lip_weights(const Eigen::VectorXd& rest_x_W,
-                               const std::vector<std::array<int, 3>>& triangles);
 
 }  // namespace jawsim

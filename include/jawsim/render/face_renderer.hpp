@@ -111,7 +111,7 @@ struct FaceRenderOptions {
   /// The inner layer (needs FaceSkinGeometry::inner_W), as a wireframe, only when the
   /// skin is not opaque (an opaque skin hides it anyway).
   bool show_inner_layer = false;
-  bool colour_lips = true;  ///< lip colour on the skin near the mouth slit (lip_weights)
+  bool colour_lips = true;  ///< lip colour on the skin near the mouth slit (lip_field)
   FaceColours colours;
   RenderSettings settings;
 };
@@ -147,8 +147,8 @@ class FaceRenderer {
   void set_skin_style(MeshStyle style);
   const FaceRenderOptions& options() const;
   const RendererInfo& info() const;
-  /// Per skin node: 0 skin ... 1 lip (lip_weights, face/lip_field.hpp); all 0 without
-  /// colour_lips.
+  /// Per skin node: 0 skin ... 1 lip (lip_weight_of its lip_field, face/lip_field.hpp);
+  /// all 0 without colour_lips.
   const std::vector<float>& lip_weight() const;
 
  private:
