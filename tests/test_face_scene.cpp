@@ -137,7 +137,7 @@ TEST(FaceScene, TheBundledHeadSceneLoadsTheHeadAndItsEyes) {
 }
 
 // integrator.linear_solver "auto" (the default): CHOLMOD on chew.json's own head_coarse
-// (1512 nodes) and on face (3095), CG on face_fine (25320 nodes, above kAutoCgNodes),
+// (1512 nodes), CG on face (3095) and face_fine (25320 nodes, above kAutoCgNodes),
 // CHOLMOD again on face_fine in rest mode (a static solve at every frame); a named solver
 // is kept whatever the size.
 TEST(FaceScene, TheAutoLinearSolverPicksBySizeAndKeepsRestModeOnCholmod) {
@@ -153,7 +153,7 @@ TEST(FaceScene, TheAutoLinearSolverPicksBySizeAndKeepsRestModeOnCholmod) {
     return skin_integrator_config(scene).linear_solver;
   };
   EXPECT_EQ(solver_for("head_coarse.glb", false, nullptr), LinearSolverKind::kCholmod);
-  EXPECT_EQ(solver_for("face.glb", false, "auto"), LinearSolverKind::kCholmod);
+  EXPECT_EQ(solver_for("face.glb", false, "auto"), LinearSolverKind::kCg);
   EXPECT_EQ(solver_for("face_fine.glb", false, nullptr), LinearSolverKind::kCg);
   EXPECT_EQ(solver_for("face_fine.glb", true, nullptr), LinearSolverKind::kCholmod);
   EXPECT_EQ(solver_for("face_fine.glb", false, "cholmod"), LinearSolverKind::kCholmod);

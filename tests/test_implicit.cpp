@@ -405,6 +405,62 @@ TEST(NewtonMatrix, SolversAgree) {
   EXPECT_LT((y_ldlt - y_cholmod).norm(), 1e-10 * y_ldlt.norm());
 }
 
+// CG's error stop (set_cg_error_stop): on a stretched, anchored 60 x 60 sheet with a
+// backward Euler step's coefficients at 1/30 s (the stiffness dominating the masses
+// 500-fold, as on the faces), CG stopped by its estimate of the remaining error must be
+// within that error of the exact solution (CHOLMOD's), RMS over nodes, and must take
+// fewer iterations than a solve to a relative residual of 1e-10. Its estimate is the
+// updates' geometric tail; the last update alone underestimates the error, and this
+// sheet's slow smooth modes would show it.
+TEST(NewtonMatrix, CgErrorStopMeetsItsBound) {
+  GridLatticeSpec g;
+  g.nx = 60;
+  g.ny = 60;
+  g.spacing_m = 0.002;
+  g.mass_kg = 2e-5;
+  g.ks = 60.0;
+  g.bending = true;
+  g.anchor_ks = 0.5;
+  g.anchor_depth_m = 0.004;
+  SkinState s;
+  const SkinModel m = make_grid_lattice(g, &s);
+  for (int i = 0; i < s.x_W.size(); i += 3) s.x_W[i] *= 1.05;  // stretched along X
+  const AllBodyKinematics bodies{};
+  const double h = 1.0 / 30.0;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  Eigen::VectorXd b(s.x_W.size());
+  for (Eigen::Index i = 0; i < b.size(); ++i) b[i] = 1e-4 * (1.0 + unit(rng));  // mostly smooth
+  auto rms = [&](const Eigen::VectorXd& v) { return v.norm() / std::sqrt(m.node_count()); };
+
+  NewtonMatrix exact(m, LinearSolverKind::kCholmod);
+  exact.assemble(bodies, s.x_W.data(), s.v_W.data(), 1.0, h, h * h);
+  ASSERT_TRUE(exact.factorize());
+  Eigen::VectorXd y_exact(b.size());
+  ASSERT_TRUE(exact.solve(b, y_exact));
+
+  auto cg_solve = [&](double relative, double error_stop, Eigen::VectorXd& y, int& iterations) {
+    NewtonMatrix cg(m, LinearSolverKind::kCg);
+    cg.assemble(bodies, s.x_W.data(), s.v_W.data(), 1.0, h, h * h);
+    ASSERT_TRUE(cg.factorize());
+    cg.set_cg_tolerance(relative);
+    cg.set_cg_error_stop(error_stop);
+    ASSERT_TRUE(cg.solve(b, y));
+    iterations = cg.last_cg_iterations();
+  };
+  Eigen::VectorXd y_tight(b.size()), y_stopped(b.size());
+  int tight_iterations = 0, stopped_iterations = 0;
+  cg_solve(1e-10, 0.0, y_tight, tight_iterations);
+  for (const double share : {1e-2, 1e-3}) {
+    const double error_stop = share * rms(y_exact);
+    cg_solve(1e-14, error_stop, y_stopped, stopped_iterations);
+    EXPECT_LE(rms(y_stopped - y_exact), 1.5 * error_stop) << share;
+    EXPECT_LT(stopped_iterations, tight_iterations) << share;
+    EXPECT_GT(stopped_iterations, 4) << share;  // the estimate needs 4 updates
+  }
+  EXPECT_LT(rms(y_tight - y_exact), 1e-6 * rms(y_exact));
+}
+
 // Threads of this process, from /proc/self/task (Linux).
 int thread_count() {
   int n = 0;

@@ -114,6 +114,7 @@ namespace {
 
 constexpr double kGammaChange = 0.2;             // refactor when gamma moved more than this
 constexpr double kBdf2MaxRatio = 2.0;            // omega cap (zero-stable below 1 + sqrt 2)
+constexpr double kCgErrorShare = 0.1;            // CG's error below 0.1 x Newton tolerance
 constexpr double kNewtonKappa = 0.1;             // adaptive: Newton error below 0.1 x tolerance
 constexpr int kMaxHalvings = 8;                  // line search: smallest step 1/256 of Newton's
 constexpr double kNodeGuard = 3.0;               // no node's remaining error above 3 tolerances
@@ -277,6 +278,13 @@ bool Integrator::implicit_attempt_once(const SkinState& state, const BodyMotion&
   w.v_new = (w.x_pred - w.x_hat) / gamma;
   w.x_new = w.x_pred;
 
+  // CG need not solve more exactly than a tenth of the Newton tolerance (in v+: the
+  // position increment is gamma delta); adaptive runs' tolerances vary by node and keep
+  // the relative stop alone.
+  if (w.matrix.kind() == LinearSolverKind::kCg) {
+    w.matrix.set_cg_error_stop(config_.adaptive ? 0.0
+                                                : kCgErrorShare * config_.newton_tol_m / gamma);
+  }
   auto tolerance = [&](Eigen::Index d) {
     double tol = config_.newton_tol_m;
     if (config_.adaptive) {
@@ -373,9 +381,12 @@ bool Integrator::implicit_attempt_once(const SkinState& state, const BodyMotion&
     ++stats_.linear_solves;
     w.delta = w.rhs;
     w.secants_applied = w.secants_applied || w.secants.size() > 0;
-    return w.secants.apply(
-        w.delta, w.secant_work,
-        [&](const Eigen::VectorXd& in, Eigen::VectorXd& out) { return w.matrix.solve(in, out); });
+    return w.secants.apply(w.delta, w.secant_work,
+                           [&](const Eigen::VectorXd& in, Eigen::VectorXd& out) {
+                             const bool ok = w.matrix.solve(in, out);
+                             stats_.cg_iterations += w.matrix.last_cg_iterations();
+                             return ok;
+                           });
   };
   w.secants.clear();
   w.secants_applied = false;
@@ -813,7 +824,9 @@ RelaxResult Integrator::solve_static(SkinState& state, const BodyMotion& bodies,
     ++res.steps;
     ++stats_.newton_iterations;
     ++stats_.linear_solves;
-    if (!w.matrix.solve(w.force, w.delta)) {
+    const bool solved = w.matrix.solve(w.force, w.delta);
+    stats_.cg_iterations += w.matrix.last_cg_iterations();
+    if (!solved) {
       if (fresh) break;
       w.factor_valid = false;  // an old factorization failed: a new one
       continue;

@@ -62,6 +62,20 @@ NewtonMatrix::NewtonMatrix(const SkinModel& model, LinearSolverKind kind)
   } else {
     block_inverse_.assign(model.node_count(), Eigen::Matrix3d::Identity());
     for (Eigen::VectorXd* v : {&r_, &z_, &p_, &q_}) *v = Eigen::VectorXd::Zero(n3);
+    // The block pattern: A_'s column 3 j holds 3 rows per earlier neighbour block, then
+    // its own diagonal entry.
+    const int n = model.node_count();
+    const int* outer = A_.outerIndexPtr();
+    const int* inner = A_.innerIndexPtr();
+    upper_start_.assign(n + 1, 0);
+    for (int j = 0; j < n; ++j)
+      upper_start_[j + 1] = upper_start_[j] + (outer[3 * j + 1] - outer[3 * j] - 1) / 3;
+    upper_row_.resize(upper_start_[n]);
+    for (int j = 0; j < n; ++j)
+      for (int b = upper_start_[j]; b < upper_start_[j + 1]; ++b)
+        upper_row_[b] = inner[outer[3 * j] + 3 * (b - upper_start_[j])] / 3;
+    upper_value_.assign(9 * static_cast<std::size_t>(upper_start_[n]), 0.0);
+    diag_value_.assign(9 * static_cast<std::size_t>(n), 0.0);
   }
 }
 
@@ -271,7 +285,47 @@ bool NewtonMatrix::factorize() {
     if (!invertible || !(B(0, 0) > 0.0 && B(1, 1) > 0.0 && B(2, 2) > 0.0)) return false;
     block_inverse_[perm_[i]] = inv;
   }
+  gather_blocks();
   return true;
+}
+
+// Copies A_'s values into the block layout: block column j's column c is A_'s column
+// 3 j + c, whose first 3 m entries are the m earlier blocks' column c and whose last
+// c + 1 entries are the diagonal block's rows 0 .. c.
+void NewtonMatrix::gather_blocks() {
+  const int n = model_.node_count();
+  const int* outer = A_.outerIndexPtr();
+  const double* a = A_.valuePtr();
+  for (int j = 0; j < n; ++j) {
+    const int first = upper_start_[j], m = upper_start_[j + 1] - first;
+    double* d = &diag_value_[9 * static_cast<std::size_t>(j)];
+    for (int c = 0; c < 3; ++c) {
+      const double* col = a + outer[3 * j + c];
+      for (int t = 0; t < m; ++t)
+        for (int r = 0; r < 3; ++r)
+          upper_value_[9 * static_cast<std::size_t>(first + t) + 3 * c + r] = col[3 * t + r];
+      for (int r = 0; r <= c; ++r) d[3 * c + r] = d[3 * r + c] = col[3 * m + r];
+    }
+  }
+}
+
+// y = A x from the blocks: each upper block B = A(k, j) adds B x_j to y_k and B^T x_k
+// to y_j.
+void NewtonMatrix::multiply_blocks(const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
+  const int n = model_.node_count();
+  y.setZero();
+  for (int j = 0; j < n; ++j) {
+    const Eigen::Map<const Eigen::Vector3d> xj(x.data() + 3 * j);
+    Eigen::Vector3d yj =
+        Eigen::Map<const Eigen::Matrix3d>(&diag_value_[9 * static_cast<std::size_t>(j)]) * xj;
+    for (int b = upper_start_[j]; b < upper_start_[j + 1]; ++b) {
+      const int k = upper_row_[b];
+      const Eigen::Map<const Eigen::Matrix3d> B(&upper_value_[9 * static_cast<std::size_t>(b)]);
+      Eigen::Map<Eigen::Vector3d>(y.data() + 3 * k) += B * xj;
+      yj += B.transpose() * Eigen::Map<const Eigen::Vector3d>(x.data() + 3 * k);
+    }
+    Eigen::Map<Eigen::Vector3d>(y.data() + 3 * j) += yj;
+  }
 }
 
 bool NewtonMatrix::solve(const Eigen::VectorXd& b, Eigen::VectorXd& y) {
@@ -327,6 +381,9 @@ void NewtonMatrix::multiply_permuted(const Eigen::VectorXd& x, Eigen::VectorXd& 
   }
 }
 
+// Updates over which CG's error stop measures their contraction.
+constexpr int kCgErrorWindow = 8;
+
 // Preconditioned conjugate gradients (Saad, Alg. 9.1) on A y = b_p_ from y_p_.
 bool NewtonMatrix::solve_cg() {
   const int n = model_.node_count();
@@ -340,18 +397,32 @@ bool NewtonMatrix::solve_cg() {
     return std::isfinite(b_norm);
   }
   if (!y_p_.allFinite()) y_p_.setZero();
-  multiply_permuted(y_p_, q_);
+  multiply_blocks(y_p_, q_);
   r_ = b_p_ - q_;
   precondition(r_, z_);
   p_ = z_;
   double rz = r_.dot(z_);
   const double stop = cg_tolerance_ * b_norm;
   const int max_iterations = std::max(100, 3 * n);
+  const double per_node = 1.0 / std::sqrt(static_cast<double>(std::max(n, 1)));
+  double updates[kCgErrorWindow] = {};  // the last kCgErrorWindow updates, a ring
   while (r_.norm() > stop) {
     if (cg_iterations_ >= max_iterations || !(rz > 0.0)) return false;
-    multiply_permuted(p_, q_);
+    multiply_blocks(p_, q_);
     const double alpha = rz / p_.dot(q_);
     y_p_.noalias() += alpha * p_;
+    if (cg_error_stop_ > 0.0) {  // the remaining error from the updates' tail
+      const double u = std::abs(alpha) * p_.norm() * per_node;
+      double& u_old = updates[cg_iterations_ % kCgErrorWindow];
+      if (cg_iterations_ >= kCgErrorWindow && u_old > 0.0) {
+        const double rho = std::min(std::pow(u / u_old, 1.0 / kCgErrorWindow), 0.99);
+        if (u / (1.0 - rho) <= cg_error_stop_) {
+          ++cg_iterations_;
+          return true;
+        }
+      }
+      u_old = u;
+    }
     r_.noalias() -= alpha * q_;
     precondition(r_, z_);
     const double rz_next = r_.dot(z_);

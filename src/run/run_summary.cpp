@@ -27,6 +27,7 @@ nlohmann::json run_summary_json(const Scene& scene, const SimulationResult& r) {
   j["newton_iterations"] = r.stats.newton_iterations;
   j["linear_solves"] = r.stats.linear_solves;
   j["factorizations"] = r.stats.factorizations;
+  j["cg_iterations"] = r.stats.cg_iterations;
   j["linear_solver"] = linear_solver_name(skin_integrator_config(scene).linear_solver);
   // Sleeping skin: node-steps integrated against what integrating every node would cost.
   j["node_steps"] = r.stats.node_steps;

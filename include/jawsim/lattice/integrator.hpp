@@ -107,6 +107,7 @@ struct StepStats {
   long long newton_iterations = 0;  ///< implicit steps and static solves
   long long linear_solves = 0;      ///< solves with a factorization (or CG runs)
   long long factorizations = 0;     ///< numeric factorizations of the Newton matrix
+  long long cg_iterations = 0;      ///< CG iterations over all solves (0 for the direct solvers)
 };
 
 /// Outcome of relaxing to rest (rest mode).

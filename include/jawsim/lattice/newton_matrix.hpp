@@ -52,14 +52,16 @@ std::optional<LinearSolverKind> linear_solver_from_name(const std::string& name)
 /// for lattices solved for their static equilibrium at every frame (rest mode: its K has
 /// no mass term and is near singular where the skin buckles, where CG's iterations grow
 /// without bound or break down, while a factorization shifts it; solve_static), else
-/// CG. Measured on chew.json (BDF2 at 1/30 s, 3.2 s, whole run, wall time): CHOLMOD is
-/// faster on the 845- to 3095-node lattices (0.20 against 0.35 s on face_coarse, 1.07 against
-/// 1.33 s on face) and slower from 5483 nodes (head: 4.38 against 1.88 s; face_fine:
-/// 27.6 against 20.8 s; head_fine: 165 against 37 s): its old factorizations stop
-/// converging on the finer lattices' light nodes and it refactors at nearly every step
-/// (107 factorizations in 96 steps on head, 4 on head_coarse), while CG's exact Newton
-/// takes 1.1 iterations a step. Any other request is returned as it is.
-inline constexpr int kAutoCgNodes = 4000;
+/// CG. Measured on chew.json (BDF2 at 1/30 s, 3.2 s, whole run, CPU, session 17, with
+/// CG's block products and error stop): CHOLMOD is faster on chew.json's own
+/// head_coarse (1512 nodes: 0.22 against 0.31 s) and CG from the default face on (3095
+/// nodes: 0.80 against 0.60 s; head, 5483: 4.9 against 1.0 s; face_fine: 27.6 against
+/// 8.7 s): CHOLMOD's old factorizations stop converging on the finer lattices' light
+/// nodes and it refactors at nearly every step (107 factorizations in 96 steps on head,
+/// 4 on head_coarse), while CG's exact Newton takes 1.1-1.5 iterations a step. The
+/// threshold sits between the two bundled sizes either side of the crossing (their
+/// geometric mean). Any other request is returned as it is.
+inline constexpr int kAutoCgNodes = 2200;
 LinearSolverKind resolve_linear_solver(LinearSolverKind requested, int node_count,
                                        bool static_every_frame);
 
@@ -114,6 +116,14 @@ class NewtonMatrix {
   /// Newton's steps need far less (the integrator sets IntegratorConfig::cg_tolerance).
   void set_cg_tolerance(double tolerance) { cg_tolerance_ = tolerance; }
   static constexpr double kCgTolerance = 1e-10;
+  /// CG also stops when its estimated remaining error, RMS over nodes in y's units, is
+  /// at most `rms` (0, the default: off). The estimate is the last update's size
+  /// u_k = |alpha_k p_k|_RMS times rho / (1 - rho), rho = (u_k / u_{k-4})^(1/4) the
+  /// updates' recent contraction: the geometric tail of the updates still to come, the
+  /// same estimate as Newton's own test (eta |dx|). The implicit steps set it to a tenth
+  /// of their Newton tolerance: a solve more exact than that buys nothing the Newton
+  /// test would see.
+  void set_cg_error_stop(double rms) { cg_error_stop_ = rms; }
 
  private:
   class Ldlt;
@@ -123,6 +133,8 @@ class NewtonMatrix {
                         double ks, double kd, double c_D, double c_K) const;
   void build_pattern();
   void multiply_permuted(const Eigen::VectorXd& x, Eigen::VectorXd& y) const;
+  void gather_blocks();
+  void multiply_blocks(const Eigen::VectorXd& x, Eigen::VectorXd& y) const;
   bool solve_cg();
 
   const SkinModel& model_;
@@ -134,10 +146,20 @@ class NewtonMatrix {
   std::vector<int> spring_slot_;  // spring s, entry (r, c) of the a-b block: 9 s + 3 r + c
   std::unique_ptr<Ldlt> ldlt_;
   std::vector<Eigen::Matrix3d> block_inverse_;  // kCg preconditioner, permuted order
-  Eigen::VectorXd b_p_, y_p_;                   // permuted right side and solution
-  Eigen::VectorXd r_, z_, p_, q_;               // CG scratch
+  // kCg: A as 3x3 blocks, copied from A_ at each factorize() for CG's products (a block
+  // product reads each block once and runs as fixed-size 3x3 kernels: the scalar
+  // upper-triangle product, one indirect load and a conditional scatter per entry, was
+  // 65 % of chew.json's CPU on face_fine). Block column j (permuted order) holds the
+  // blocks (k, j), k < j, of its earlier neighbours: upper_row_[b] = k for b in
+  // [upper_start_[j], upper_start_[j + 1]), each block's 9 values column-major in
+  // upper_value_ from 9 b; diag_value_ the full symmetric diagonal blocks, 9 per node.
+  std::vector<int> upper_start_, upper_row_;
+  std::vector<double> upper_value_, diag_value_;
+  Eigen::VectorXd b_p_, y_p_;      // permuted right side and solution
+  Eigen::VectorXd r_, z_, p_, q_;  // CG scratch
   int cg_iterations_ = 0;
   double cg_tolerance_ = kCgTolerance;
+  double cg_error_stop_ = 0.0;
 };
 
 }  // namespace jawsim
