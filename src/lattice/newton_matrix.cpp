@@ -76,6 +76,15 @@ NewtonMatrix::NewtonMatrix(const SkinModel& model, LinearSolverKind kind)
         upper_row_[b] = inner[outer[3 * j] + 3 * (b - upper_start_[j])] / 3;
     upper_value_.assign(9 * static_cast<std::size_t>(upper_start_[n]), 0.0);
     diag_value_.assign(9 * static_cast<std::size_t>(n), 0.0);
+    // Spring k's block: column max(pa, pb), row min(pa, pb) (two springs may share it).
+    spring_block_.resize(model.springs.size());
+    for (std::size_t k = 0; k < model.springs.size(); ++k) {
+      const int pa = perm_[model.springs[k].a], pb = perm_[model.springs[k].b];
+      const int col = std::max(pa, pb), row = std::min(pa, pb);
+      const auto first = upper_row_.begin() + upper_start_[col];
+      const auto last = upper_row_.begin() + upper_start_[col + 1];
+      spring_block_[k] = static_cast<int>(std::lower_bound(first, last, row) - upper_row_.begin());
+    }
   }
 }
 
@@ -226,24 +235,18 @@ Eigen::Matrix3d NewtonMatrix::block(const Eigen::Vector3d& l, const Eigen::Vecto
   return c_D * J.D + c_K * spring_jacobian(l, w, rest_m, ks, 0.0, StiffnessMode::kExact).K;
 }
 
-void NewtonMatrix::assemble(const AllBodyKinematics& bodies, const double* x, const double* v,
-                            double c_M, double c_D, double c_K) {
-  double* a = A_.valuePtr();
-  std::fill(a, a + A_.nonZeros(), 0.0);
+// Walks every term of A = c_M M + c_D D + c_K K once, handing each node's diagonal
+// block to add_diag(node, B) and each spring's off-diagonal block -B to
+// add_spring(spring, B). The spring and anchor blocks are symmetric (the dashpot's
+// position term is dropped), so a sink may store either triangle.
+template <typename AddDiag, typename AddSpring>
+void NewtonMatrix::walk_terms(const AllBodyKinematics& bodies, const double* x, const double* v,
+                              double c_M, double c_D, double c_K, AddDiag add_diag,
+                              AddSpring add_spring) const {
   const int n = model_.node_count();
-  auto add_diag = [&](int i, const Eigen::Matrix3d& B) {
-    const int* s = &diag_slot_[9 * i];
-    for (int r = 0; r < 3; ++r)
-      for (int c = r; c < 3; ++c) a[s[3 * r + c]] += B(r, c);
-  };
   const double c_node = c_D * model_.node_damping;
-  for (int i = 0; i < n; ++i) {
-    const double d = c_M * model_.mass_kg[i] + c_node;
-    const int* s = &diag_slot_[9 * i];
-    a[s[0]] += d;
-    a[s[4]] += d;
-    a[s[8]] += d;
-  }
+  for (int i = 0; i < n; ++i)
+    add_diag(i, (c_M * model_.mass_kg[i] + c_node) * Eigen::Matrix3d::Identity());
   for (std::size_t k = 0; k < model_.springs.size(); ++k) {
     const Spring& sp = model_.springs[k];
     const Eigen::Map<const Eigen::Vector3d> xa(x + 3 * sp.a), xb(x + 3 * sp.b);
@@ -251,9 +254,7 @@ void NewtonMatrix::assemble(const AllBodyKinematics& bodies, const double* x, co
     const Eigen::Matrix3d B = block(xa - xb, va - vb, sp.rest_m, sp.ks, sp.kd, c_D, c_K);
     add_diag(sp.a, B);
     add_diag(sp.b, B);
-    const int* s = &spring_slot_[9 * k];
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) a[s[3 * r + c]] -= B(r, c);
+    add_spring(k, B);
   }
   for (const Anchor& an : model_.anchors) {
     Vec3 p_WQ, v_WQ;
@@ -267,46 +268,54 @@ void NewtonMatrix::assemble(const AllBodyKinematics& bodies, const double* x, co
       add_diag(i, c_K * K_contact);
 }
 
+void NewtonMatrix::assemble(const AllBodyKinematics& bodies, const double* x, const double* v,
+                            double c_M, double c_D, double c_K) {
+  if (kind_ == LinearSolverKind::kCg) {  // straight into the blocks CG multiplies with
+    std::fill(upper_value_.begin(), upper_value_.end(), 0.0);
+    std::fill(diag_value_.begin(), diag_value_.end(), 0.0);
+    walk_terms(
+        bodies, x, v, c_M, c_D, c_K,
+        [&](int i, const Eigen::Matrix3d& B) {
+          double* d = &diag_value_[9 * static_cast<std::size_t>(perm_[i])];
+          for (int e = 0; e < 9; ++e) d[e] += B.data()[e];
+        },
+        [&](std::size_t k, const Eigen::Matrix3d& B) {
+          double* o = &upper_value_[9 * static_cast<std::size_t>(spring_block_[k])];
+          for (int e = 0; e < 9; ++e) o[e] -= B.data()[e];
+        });
+    return;
+  }
+  double* a = A_.valuePtr();
+  std::fill(a, a + A_.nonZeros(), 0.0);
+  walk_terms(
+      bodies, x, v, c_M, c_D, c_K,
+      [&](int i, const Eigen::Matrix3d& B) {
+        const int* s = &diag_slot_[9 * i];
+        for (int r = 0; r < 3; ++r)
+          for (int c = r; c < 3; ++c) a[s[3 * r + c]] += B(r, c);
+      },
+      [&](std::size_t k, const Eigen::Matrix3d& B) {
+        const int* s = &spring_slot_[9 * k];
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c) a[s[3 * r + c]] -= B(r, c);
+      });
+}
+
 bool NewtonMatrix::factorize() {
   if (kind_ == LinearSolverKind::kLdlt) return ldlt_->refactor(A_);
   if (kind_ == LinearSolverKind::kCholmod) return cholmod_->refactor();
   // Block Jacobi: the inverse of each node's 3x3 diagonal block.
-  const double* a = A_.valuePtr();
   const int n = model_.node_count();
-  for (int i = 0; i < n; ++i) {
-    Eigen::Matrix3d B;
-    const int* s = &diag_slot_[9 * i];
-    for (int r = 0; r < 3; ++r)
-      for (int c = r; c < 3; ++c) B(r, c) = B(c, r) = a[s[3 * r + c]];
+  for (int p = 0; p < n; ++p) {
+    const Eigen::Map<const Eigen::Matrix3d> B(&diag_value_[9 * static_cast<std::size_t>(p)]);
     Eigen::Matrix3d inv;
     bool invertible = false;
     double det = 0.0;
     B.computeInverseAndDetWithCheck(inv, det, invertible);
     if (!invertible || !(B(0, 0) > 0.0 && B(1, 1) > 0.0 && B(2, 2) > 0.0)) return false;
-    block_inverse_[perm_[i]] = inv;
+    block_inverse_[p] = inv;
   }
-  gather_blocks();
   return true;
-}
-
-// Copies A_'s values into the block layout: block column j's column c is A_'s column
-// 3 j + c, whose first 3 m entries are the m earlier blocks' column c and whose last
-// c + 1 entries are the diagonal block's rows 0 .. c.
-void NewtonMatrix::gather_blocks() {
-  const int n = model_.node_count();
-  const int* outer = A_.outerIndexPtr();
-  const double* a = A_.valuePtr();
-  for (int j = 0; j < n; ++j) {
-    const int first = upper_start_[j], m = upper_start_[j + 1] - first;
-    double* d = &diag_value_[9 * static_cast<std::size_t>(j)];
-    for (int c = 0; c < 3; ++c) {
-      const double* col = a + outer[3 * j + c];
-      for (int t = 0; t < m; ++t)
-        for (int r = 0; r < 3; ++r)
-          upper_value_[9 * static_cast<std::size_t>(first + t) + 3 * c + r] = col[3 * t + r];
-      for (int r = 0; r <= c; ++r) d[3 * c + r] = d[3 * r + c] = col[3 * m + r];
-    }
-  }
 }
 
 // y = A x from the blocks: each upper block B = A(k, j) adds B x_j to y_k and B^T x_k
@@ -359,7 +368,11 @@ long long NewtonMatrix::factor_nonzeros() const {
 void NewtonMatrix::multiply(const Eigen::VectorXd& x, Eigen::VectorXd& y) {
   const int n = model_.node_count();
   for (int i = 0; i < n; ++i) b_p_.segment<3>(3 * perm_[i]) = x.segment<3>(3 * i);
-  multiply_permuted(b_p_, y_p_);
+  if (kind_ == LinearSolverKind::kCg) {
+    multiply_blocks(b_p_, y_p_);
+  } else {
+    multiply_permuted(b_p_, y_p_);
+  }
   for (int i = 0; i < n; ++i) y.segment<3>(3 * i) = y_p_.segment<3>(3 * perm_[i]);
 }
 
@@ -435,6 +448,23 @@ bool NewtonMatrix::solve_cg() {
 
 Eigen::MatrixXd NewtonMatrix::dense() const {
   const int n = model_.node_count();
+  if (kind_ == LinearSolverKind::kCg) {
+    Eigen::MatrixXd Ap = Eigen::MatrixXd::Zero(3 * n, 3 * n);
+    for (int j = 0; j < n; ++j) {
+      Ap.block<3, 3>(3 * j, 3 * j) =
+          Eigen::Map<const Eigen::Matrix3d>(&diag_value_[9 * static_cast<std::size_t>(j)]);
+      for (int b = upper_start_[j]; b < upper_start_[j + 1]; ++b) {
+        const Eigen::Map<const Eigen::Matrix3d> B(&upper_value_[9 * static_cast<std::size_t>(b)]);
+        Ap.block<3, 3>(3 * upper_row_[b], 3 * j) = B;
+        Ap.block<3, 3>(3 * j, 3 * upper_row_[b]) = B.transpose();
+      }
+    }
+    Eigen::MatrixXd out(3 * n, 3 * n);
+    for (int i = 0; i < n; ++i)
+      for (int k = 0; k < n; ++k)
+        out.block<3, 3>(3 * i, 3 * k) = Ap.block<3, 3>(3 * perm_[i], 3 * perm_[k]);
+    return out;
+  }
   const SparseMatrix full = A_.selfadjointView<Eigen::Upper>();
   const Eigen::MatrixXd Ap(full);
   Eigen::MatrixXd out(3 * n, 3 * n);

@@ -133,7 +133,9 @@ class NewtonMatrix {
                         double ks, double kd, double c_D, double c_K) const;
   void build_pattern();
   void multiply_permuted(const Eigen::VectorXd& x, Eigen::VectorXd& y) const;
-  void gather_blocks();
+  template <typename AddDiag, typename AddSpring>
+  void walk_terms(const AllBodyKinematics& bodies, const double* x, const double* v, double c_M,
+                  double c_D, double c_K, AddDiag add_diag, AddSpring add_spring) const;
   void multiply_blocks(const Eigen::VectorXd& x, Eigen::VectorXd& y) const;
   bool solve_cg();
 
@@ -146,14 +148,15 @@ class NewtonMatrix {
   std::vector<int> spring_slot_;  // spring s, entry (r, c) of the a-b block: 9 s + 3 r + c
   std::unique_ptr<Ldlt> ldlt_;
   std::vector<Eigen::Matrix3d> block_inverse_;  // kCg preconditioner, permuted order
-  // kCg: A as 3x3 blocks, copied from A_ at each factorize() for CG's products (a block
-  // product reads each block once and runs as fixed-size 3x3 kernels: the scalar
+  // kCg: A as 3x3 blocks, assembled straight into them (A_ keeps only the pattern):
+  // a block product reads each block once and runs as fixed-size 3x3 kernels (the scalar
   // upper-triangle product, one indirect load and a conditional scatter per entry, was
-  // 65 % of chew.json's CPU on face_fine). Block column j (permuted order) holds the
-  // blocks (k, j), k < j, of its earlier neighbours: upper_row_[b] = k for b in
-  // [upper_start_[j], upper_start_[j + 1]), each block's 9 values column-major in
-  // upper_value_ from 9 b; diag_value_ the full symmetric diagonal blocks, 9 per node.
-  std::vector<int> upper_start_, upper_row_;
+  // 65 % of chew.json's CPU on face_fine, and its assembly through scattered slots 20 %).
+  // Block column j (permuted order) holds the blocks (k, j), k < j, of its earlier
+  // neighbours: upper_row_[b] = k for b in [upper_start_[j], upper_start_[j + 1]), each
+  // block's 9 values column-major in upper_value_ from 9 b; diag_value_ the full
+  // symmetric diagonal blocks, 9 per node; spring_block_[s] spring s's block.
+  std::vector<int> upper_start_, upper_row_, spring_block_;
   std::vector<double> upper_value_, diag_value_;
   Eigen::VectorXd b_p_, y_p_;      // permuted right side and solution
   Eigen::VectorXd r_, z_, p_, q_;  // CG scratch
