@@ -405,10 +405,10 @@ TEST(NewtonMatrix, SolversAgree) {
   EXPECT_LT((y_ldlt - y_cholmod).norm(), 1e-10 * y_ldlt.norm());
 }
 
-// CG's error stop (set_cg_error_stop): on a stretched, anchored 60 x 60 sheet with a
-// backward Euler step's coefficients at 1/30 s (the stiffness dominating the masses
-// 500-fold, as on the faces), CG stopped by its estimate of the remaining error must be
-// within that error of the exact solution (CHOLMOD's), RMS over nodes, and must take
+// CG's error stop (set_cg_error_stop, and its bound relative to the solution): on a stretched,
+// anchored 60 x 60 sheet with a backward Euler step's coefficients at 1/30 s (the stiffness
+// dominating the masses 500-fold, as on the faces), CG stopped by its estimate of the remaining
+// error must be within that error of the exact solution (CHOLMOD's), RMS over nodes, and must take
 // fewer iterations than a solve to a relative residual of 1e-10. Its estimate is the
 // updates' geometric tail; the last update alone underestimates the error, and this
 // sheet's slow smooth modes would show it.
@@ -451,12 +451,14 @@ TEST(NewtonMatrix, CgErrorStopMeetsItsBound) {
   Eigen::VectorXd y_tight(b.size()), y_stopped(b.size());
   int tight_iterations = 0, stopped_iterations = 0;
   cg_solve(1e-10, 0.0, y_tight, tight_iterations);
-  for (const double share : {1e-2, 1e-3}) {
+  // At share 10 the stop asks nothing: the bound relative to the solution decides.
+  for (const double share : {10.0, 1e-2, 1e-3}) {
     const double error_stop = share * rms(y_exact);
+    const double bound = std::min(error_stop, NewtonMatrix::kCgErrorOfSolution * rms(y_exact));
     cg_solve(1e-14, error_stop, y_stopped, stopped_iterations);
-    EXPECT_LE(rms(y_stopped - y_exact), 1.5 * error_stop) << share;
+    EXPECT_LE(rms(y_stopped - y_exact), bound) << share;
     EXPECT_LT(stopped_iterations, tight_iterations) << share;
-    EXPECT_GT(stopped_iterations, 4) << share;  // the estimate needs 4 updates
+    EXPECT_GT(stopped_iterations, 4) << share;  // the estimate needs its window of updates
   }
   EXPECT_LT(rms(y_tight - y_exact), 1e-6 * rms(y_exact));
 }

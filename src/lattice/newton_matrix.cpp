@@ -396,6 +396,7 @@ void NewtonMatrix::multiply_permuted(const Eigen::VectorXd& x, Eigen::VectorXd& 
 
 // Updates over which CG's error stop measures their contraction.
 constexpr int kCgErrorWindow = 8;
+constexpr double kCgSlowestRate = 0.99;  // cap on the estimated contraction
 
 // Preconditioned conjugate gradients (Saad, Alg. 9.1) on A y = b_p_ from y_p_.
 bool NewtonMatrix::solve_cg() {
@@ -426,15 +427,22 @@ bool NewtonMatrix::solve_cg() {
     y_p_.noalias() += alpha * p_;
     if (cg_error_stop_ > 0.0) {  // the remaining error from the updates' tail
       const double u = std::abs(alpha) * p_.norm() * per_node;
-      double& u_old = updates[cg_iterations_ % kCgErrorWindow];
-      if (cg_iterations_ >= kCgErrorWindow && u_old > 0.0) {
-        const double rho = std::min(std::pow(u / u_old, 1.0 / kCgErrorWindow), 0.99);
-        if (u / (1.0 - rho) <= cg_error_stop_) {
+      const int k = cg_iterations_;
+      updates[k % kCgErrorWindow] = u;
+      if (k >= kCgErrorWindow) {
+        // rho: the slowest contraction between consecutive updates in the window.
+        double rho = 0.0;
+        for (int i = k - kCgErrorWindow + 2; i <= k; ++i) {
+          const double before = updates[(i - 1) % kCgErrorWindow];
+          rho = std::max(rho, before > 0.0 ? updates[i % kCgErrorWindow] / before : 1.0);
+        }
+        rho = std::min(rho, kCgSlowestRate);
+        const double bound = std::min(cg_error_stop_, kCgErrorOfSolution * y_p_.norm() * per_node);
+        if (u * rho / (1.0 - rho) <= bound) {
           ++cg_iterations_;
           return true;
         }
       }
-      u_old = u;
     }
     r_.noalias() -= alpha * q_;
     precondition(r_, z_);

@@ -116,13 +116,19 @@ class NewtonMatrix {
   /// Newton's steps need far less (the integrator sets IntegratorConfig::cg_tolerance).
   void set_cg_tolerance(double tolerance) { cg_tolerance_ = tolerance; }
   static constexpr double kCgTolerance = 1e-10;
+  static constexpr double kCgErrorOfSolution = 0.1;
   /// CG also stops when its estimated remaining error, RMS over nodes in y's units, is
-  /// at most `rms` (0, the default: off). The estimate is the last update's size
-  /// u_k = |alpha_k p_k|_RMS times rho / (1 - rho), rho = (u_k / u_{k-4})^(1/4) the
-  /// updates' recent contraction: the geometric tail of the updates still to come, the
-  /// same estimate as Newton's own test (eta |dx|). The implicit steps set it to a tenth
-  /// of their Newton tolerance: a solve more exact than that buys nothing the Newton
-  /// test would see.
+  /// at most `rms` and at most kCgErrorOfSolution times the solution's own RMS (0, the
+  /// default: off). The estimate is the geometric tail of the updates still to come,
+  /// u_k rho / (1 - rho), with u_k = |alpha_k p_k|_RMS and rho the slowest ratio of
+  /// consecutive updates over the last 8 (at most 0.99): the same kind of estimate as
+  /// Newton's own test (eta |dx|), made cautious because CG's early updates shrink fast
+  /// while the smooth error they have not reached yet remains.
+  /// implicit steps set `rms` to a tenth of their Newton tolerance: a solve more exact than
+  /// that buys nothing the Newton test would see. The relative bound keeps an inexact
+  /// solve from slowing Newton's contraction where the increments are near the tolerance
+  /// (an inexact Newton method's forcing term): without it, eat.json on CG stopped
+  /// converging at t = 2.03 s, where the skin buckles as the mouth closes.
   void set_cg_error_stop(double rms) { cg_error_stop_ = rms; }
 
  private:
