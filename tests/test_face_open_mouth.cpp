@@ -425,6 +425,12 @@ OpenMouth open_mouth(BlendPath path, double corner_radius_m = -1.0, const std::s
     merge_face_keys(j["skin"]["face"], json::parse(extra));
   }
   if (scene_integrator && dt_s > 0.0) j["integrator"]["dt_s"] = dt_s;
+  // The former keys' variants on eat.json's integrator were measured on CHOLMOD, eat.json's
+  // solver until session 17. On CG (eat.json's "auto" on the head), the head's variant with
+  // translating frames stops converging at t = 0.4 s and the one with bone contact at
+  // 0.6 s: the former keys' skin cuts deep into the mandible there, and CHOLMOD's exact
+  // solves take what CG's inexact ones do not.
+  if (scene_integrator && !face_keys.empty()) j["integrator"]["linear_solver"] = "cholmod";
   const Scene scene = parse_scene(j.dump(), eat);
   Recorder rec;
   const auto t0 = std::chrono::steady_clock::now();
