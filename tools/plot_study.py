@@ -290,8 +290,8 @@ def plot_scaling(plt, rows, summary, out):
     ax.set_ylabel("wall time per simulated second, s")
     ax.grid(True, which="both", alpha=0.25)
     ax.legend(fontsize=8)
-    ax.set_title("Scaling on the face meshes (cost ~ nodes^exponent; RK4 and, at one common "
-                 "step, the implicit method)", fontsize=10)
+    ax.set_title("Scaling on the face meshes (cost ~ nodes^exponent)\nRK4, and the implicit "
+                 "method at one common step", fontsize=10)
     fig.tight_layout()
     fig.savefig(out, dpi=110)
     plt.close(fig)
