@@ -437,8 +437,8 @@ bool NewtonMatrix::solve_cg() {
           rho = std::max(rho, before > 0.0 ? updates[i % kCgErrorWindow] / before : 1.0);
         }
         rho = std::min(rho, kCgSlowestRate);
-        const double bound = std::min(cg_error_stop_, kCgErrorOfSolution * y_p_.norm() * per_node);
-        if (u * rho / (1.0 - rho) <= bound) {
+        const double error = u * rho / (1.0 - rho);
+        if (error <= cg_error_stop_ && error <= kCgErrorOfSolution * y_p_.norm() * per_node) {
           ++cg_iterations_;
           return true;
         }
