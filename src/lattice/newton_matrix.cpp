@@ -200,6 +200,7 @@ void NewtonMatrix::build_pattern() {
     }
   });
   std::fill(A_.valuePtr(), A_.valuePtr() + A_.nonZeros(), 0.0);
+  if (kind_ == LinearSolverKind::kCg) return;  // CG assembles into its blocks, not into A_
 
   diag_slot_.assign(9 * n, -1);
   for (int i = 0; i < n; ++i) {

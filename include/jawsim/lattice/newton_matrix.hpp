@@ -12,7 +12,8 @@
 /// The sparsity pattern (3x3 blocks on the diagonal and on every node pair joined by a
 /// spring) never changes: it is built once, in a fill-reducing node order (AMD on the
 /// node graph, so each node's three unknowns stay together), as the upper triangle of
-/// a compressed-column matrix. Assembly writes values into precomputed slots; the
+/// a compressed-column matrix. Assembly writes values into precomputed slots (kCg: into
+/// 3x3 blocks laid out on the same pattern, below); the
 /// factorization's symbolic analysis is done once. Assembling, refactoring and solving
 /// allocate nothing afterwards (for the LDLT solver up to Eigen's stack limit of
 /// 16384 unknowns, past which its factorization takes one scratch buffer per call).
@@ -53,14 +54,14 @@ std::optional<LinearSolverKind> linear_solver_from_name(const std::string& name)
 /// no mass term and is near singular where the skin buckles, where CG's iterations grow
 /// without bound or break down, while a factorization shifts it; solve_static), else
 /// CG. Measured on chew.json (BDF2 at 1/30 s, 3.2 s, whole run, CPU, session 17, with
-/// CG's block products and error stop): CHOLMOD is faster on chew.json's own
-/// head_coarse (1512 nodes: 0.22 against 0.31 s) and CG from the default face on (3095
-/// nodes: 0.80 against 0.60 s; head, 5483: 4.9 against 1.0 s; face_fine: 27.6 against
-/// 8.7 s): CHOLMOD's old factorizations stop converging on the finer lattices' light
-/// nodes and it refactors at nearly every step (107 factorizations in 96 steps on head,
-/// 4 on head_coarse), while CG's exact Newton takes 1.1-1.5 iterations a step. The
-/// threshold sits between the two bundled sizes either side of the crossing (their
-/// geometric mean). Any other request is returned as it is.
+/// CG's block products and error stop; README, *Linear solver*): CHOLMOD is faster on
+/// chew.json's own head_coarse (1512 nodes: 0.22 against 0.31 s) and CG from the default
+/// face on (3095 nodes: 0.85 against 0.99 s; head, 5483: 1.9 s on CG against 4.4 s on
+/// CHOLMOD in session 16): CHOLMOD's old factorizations stop converging on the finer
+/// lattices' light nodes and it refactors at nearly every step (107 factorizations in 96
+/// steps on head, 4 on head_coarse), while CG's exact Newton takes 1.1-1.5 iterations a
+/// step. The threshold sits between the two bundled sizes either side of the crossing
+/// (their geometric mean). Any other request is returned as it is.
 inline constexpr int kAutoCgNodes = 2200;
 LinearSolverKind resolve_linear_solver(LinearSolverKind requested, int node_count,
                                        bool static_every_frame);
@@ -123,9 +124,9 @@ class NewtonMatrix {
   /// u_k rho / (1 - rho), with u_k = |alpha_k p_k|_RMS and rho the slowest ratio of
   /// consecutive updates over the last 8 (at most 0.99): the same kind of estimate as
   /// Newton's own test (eta |dx|), made cautious because CG's early updates shrink fast
-  /// while the smooth error they have not reached yet remains.
-  /// implicit steps set `rms` to a tenth of their Newton tolerance: a solve more exact than
-  /// that buys nothing the Newton test would see. The relative bound keeps an inexact
+  /// while the smooth error they have not reached yet remains. The implicit steps set
+  /// `rms` to a tenth of their Newton tolerance: a solve more exact than that buys
+  /// nothing the Newton test would see. The relative bound keeps an inexact
   /// solve from slowing Newton's contraction where the increments are near the tolerance
   /// (an inexact Newton method's forcing term): without it, eat.json on CG stopped
   /// converging at t = 2.03 s, where the skin buckles as the mouth closes.
