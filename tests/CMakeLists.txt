@@ -17,6 +17,8 @@ jawsim_add_test(test_forces test_forces.cpp)
 jawsim_add_test(test_g17 test_g17.cpp)
 jawsim_add_test(test_integrators test_integrators.cpp)
 jawsim_add_test(test_implicit test_implicit.cpp)
+# Steihaug's truncated CG in a trust region, the static solve's linear step.
+jawsim_add_test(test_trust_region test_trust_region.cpp)
 jawsim_add_test(test_rest_mode test_rest_mode.cpp)
 jawsim_add_test(test_start_at_rest test_start_at_rest.cpp)
 jawsim_add_test(test_face_skin test_face_skin.cpp)

@@ -39,10 +39,9 @@ struct ImplicitWorkspace {
   // Factorization reuse (the rule in implicit_step.cpp).
   bool factor_valid = false;
   bool factor_static = false;  // the factorization is the static solve's K + mu M
-  // The static solve factorizes the exact K (not the clamped one): set when a clamped
-  // step converged slowly, cleared when the exact K is not positive definite; carried
-  // from frame to frame, since neighbouring frames' equilibria are alike.
-  bool static_exact = false;
+  // The static solve's trust-region radius in the preconditioner's norm, sqrt(J),
+  // carried from frame to frame (0: none yet; each frame widens it to its first step).
+  double static_radius = 0.0;
   double gamma_factored = 0.0;
   double eta = 1.0;           // Hairer's convergence-rate memory, theta / (1 - theta)
   double theta_new = 0.1;     // the first contraction rate of the last new matrix

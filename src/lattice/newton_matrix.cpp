@@ -52,8 +52,8 @@ NewtonMatrix::NewtonMatrix(const SkinModel& model, LinearSolverKind kind)
     : model_(model), kind_(resolve_linear_solver(kind, model.node_count(), false)) {
   build_pattern();
   const int n3 = unknowns();
-  b_p_ = Eigen::VectorXd::Zero(n3);
-  y_p_ = Eigen::VectorXd::Zero(n3);
+  for (Eigen::VectorXd* v : {&b_p_, &y_p_, &r_, &z_, &p_, &q_, &a_y_})
+    *v = Eigen::VectorXd::Zero(n3);
   if (kind_ == LinearSolverKind::kLdlt) {
     ldlt_ = std::make_unique<Ldlt>();
     ldlt_->analyzePattern(A_);
@@ -61,7 +61,6 @@ NewtonMatrix::NewtonMatrix(const SkinModel& model, LinearSolverKind kind)
     cholmod_ = std::make_unique<CholmodFactor>(A_, /*given_order=*/true);
   } else {
     block_inverse_.assign(model.node_count(), Eigen::Matrix3d::Identity());
-    for (Eigen::VectorXd* v : {&r_, &z_, &p_, &q_}) *v = Eigen::VectorXd::Zero(n3);
     // The block pattern: A_'s column 3 j holds 3 rows per earlier neighbour block, then
     // its own diagonal entry.
     const int n = model.node_count();
@@ -355,6 +354,19 @@ bool NewtonMatrix::solve(const Eigen::VectorXd& b, Eigen::VectorXd& y) {
   return ok && y.allFinite();
 }
 
+// P^-1 in, the last factorization's solve (kCg: its block-Jacobi inverse), permuted.
+bool NewtonMatrix::apply_factor_permuted(const Eigen::VectorXd& in, Eigen::VectorXd& out) {
+  if (kind_ == LinearSolverKind::kLdlt) {
+    out = ldlt_->solve(in);
+  } else if (kind_ == LinearSolverKind::kCholmod) {
+    if (!cholmod_->solve(in, out)) return false;
+  } else {
+    const int n = model_.node_count();
+    for (int i = 0; i < n; ++i) out.segment<3>(3 * i) = block_inverse_[i] * in.segment<3>(3 * i);
+  }
+  return out.allFinite();
+}
+
 long long NewtonMatrix::library_allocations() {
   return CholmodFactor::allocations();
 }
@@ -369,12 +381,16 @@ long long NewtonMatrix::factor_nonzeros() const {
 void NewtonMatrix::multiply(const Eigen::VectorXd& x, Eigen::VectorXd& y) {
   const int n = model_.node_count();
   for (int i = 0; i < n; ++i) b_p_.segment<3>(3 * perm_[i]) = x.segment<3>(3 * i);
-  if (kind_ == LinearSolverKind::kCg) {
-    multiply_blocks(b_p_, y_p_);
-  } else {
-    multiply_permuted(b_p_, y_p_);
-  }
+  multiply_any_permuted(b_p_, y_p_);
   for (int i = 0; i < n; ++i) y.segment<3>(3 * i) = y_p_.segment<3>(3 * perm_[i]);
+}
+
+void NewtonMatrix::multiply_any_permuted(const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
+  if (kind_ == LinearSolverKind::kCg) {
+    multiply_blocks(x, y);
+  } else {
+    multiply_permuted(x, y);
+  }
 }
 
 void NewtonMatrix::multiply_permuted(const Eigen::VectorXd& x, Eigen::VectorXd& y) const {

@@ -162,12 +162,14 @@ class Integrator {
   /// config.solver: the static Newton solve (solve_static), or integration in
   /// pseudo-time until max node speed and max net force fall below the tolerances.
   RelaxResult relax(SkinState& state, const BodyMotion& bodies, const RelaxConfig& config);
-  /// Static Newton solve of f(x) = 0 with the bodies at their pose at state.t_s:
-  /// K dx = f with the clamped stiffness (regularized by mu M when K is singular),
-  /// a backtracking line search on the potential energy (accepting a step that lowers
-  /// the largest net force when round-off hides the energy change). Converged when
-  /// every net force is below config.force_tol_N; velocities are set to 0. steps counts
-  /// Newton iterations; never loops past config.newton_max_iterations.
+  /// Static Newton solve of f(x) = 0 with the bodies at their pose at state.t_s: a
+  /// trust-region Newton method on the potential energy, each step Steihaug's truncated
+  /// CG on the exact K preconditioned by a factorization kept while it serves
+  /// (static_solve.cpp), a rejected step backtracked along itself (accepting a step that
+  /// lowers the largest net force when round-off hides the energy change). Converged
+  /// when every net force is below config.force_tol_N; velocities are set to 0. steps
+  /// counts Newton iterations (trial steps); never loops past
+  /// config.newton_max_iterations.
   RelaxResult solve_static(SkinState& state, const BodyMotion& bodies, const RelaxConfig& config);
 
   const StepStats& stats() const { return stats_; }
@@ -207,6 +209,7 @@ class Integrator {
   void implicit_accept(SkinState& state, double h);
   bool newton_refactor(double c_M, double c_D, double c_K, const double* x, const double* v,
                        bool exact = false);
+  bool factor_static_preconditioner(const Eigen::VectorXd& x, bool& try_exact);
 
   const SkinModel& model_;
   IntegratorConfig config_;

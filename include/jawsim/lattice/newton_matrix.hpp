@@ -29,6 +29,7 @@
 #include "jawsim/lattice/body.hpp"
 #include "jawsim/lattice/skin_model.hpp"
 #include "jawsim/lattice/spring_jacobian.hpp"
+#include "jawsim/lattice/trust_region_cg.hpp"
 
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
@@ -87,6 +88,14 @@ class NewtonMatrix {
   /// failed (kCg: no convergence within its iteration limit).
   bool solve(const Eigen::VectorXd& b, Eigen::VectorXd& y);
 
+  /// Steihaug's truncated CG (trust_region_cg.hpp): the step p (node order) that
+  /// approximately minimizes 1/2 p^T A p - b . p within |p|_P <= radius, A the assembled
+  /// matrix (which may be indefinite), P the last factorized one (kCg: its block-Jacobi
+  /// preconditioner). With b = f and A = K it is a trust-region Newton step on the
+  /// potential energy. Allocates nothing.
+  TrustRegionStep minimize_in_trust_region(const Eigen::VectorXd& b,
+                                           const TrustRegionRequest& request, Eigen::VectorXd& p);
+
   /// y = A x, both in node order (allocates nothing but is not for stepping: it
   /// permutes through the solver's buffers).
   void multiply(const Eigen::VectorXd& x, Eigen::VectorXd& y);
@@ -144,6 +153,8 @@ class NewtonMatrix {
   void walk_terms(const AllBodyKinematics& bodies, const double* x, const double* v, double c_M,
                   double c_D, double c_K, AddDiag add_diag, AddSpring add_spring) const;
   void multiply_blocks(const Eigen::VectorXd& x, Eigen::VectorXd& y) const;
+  void multiply_any_permuted(const Eigen::VectorXd& x, Eigen::VectorXd& y) const;
+  bool apply_factor_permuted(const Eigen::VectorXd& in, Eigen::VectorXd& out);
   bool solve_cg();
 
   const SkinModel& model_;
@@ -166,7 +177,8 @@ class NewtonMatrix {
   std::vector<int> upper_start_, upper_row_, spring_block_;
   std::vector<double> upper_value_, diag_value_;
   Eigen::VectorXd b_p_, y_p_;      // permuted right side and solution
-  Eigen::VectorXd r_, z_, p_, q_;  // CG scratch
+  Eigen::VectorXd r_, z_, p_, q_;  // CG scratch (and the trust-region CG's)
+  Eigen::VectorXd a_y_;            // the trust-region CG's A y_p_
   int cg_iterations_ = 0;
   double cg_tolerance_ = kCgTolerance;
   double cg_error_stop_ = 0.0;
