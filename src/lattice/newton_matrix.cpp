@@ -225,14 +225,26 @@ int NewtonMatrix::slot(int row, int col) const {
   return static_cast<int>(it - A_.innerIndexPtr());
 }
 
-// c_D D + c_K K of one spring. Unclamped (set_clamp(false)): the exact elastic block,
-// still without the dashpot's position term, so the block stays symmetric.
-Eigen::Matrix3d NewtonMatrix::block(const Eigen::Vector3d& l, const Eigen::Vector3d& w,
-                                    double rest_m, double ks, double kd, double c_D,
-                                    double c_K) const {
-  const SpringJacobian J = spring_jacobian(l, w, rest_m, ks, kd, StiffnessMode::kNewton);
-  if (mode_ == StiffnessMode::kNewton || c_K == 0.0) return c_D * J.D + c_K * J.K;
-  return c_D * J.D + c_K * spring_jacobian(l, w, rest_m, ks, 0.0, StiffnessMode::kExact).K;
+// c_D D + c_K K of one spring or anchor along l (spring_jacobian.hpp's blocks, fused):
+//   c_D kd u u^T + c_K ks (u u^T + t (I - u u^T)) = a I + b u u^T,
+//   t = 1 - rest / |l| (clamped at 0 under compression unless set_clamp(false)),
+//   a = c_K ks t, b = c_D kd + c_K ks (1 - t),
+// without the dashpot's position term, so the block stays symmetric. A zero-length
+// spring takes ks I (its exact stiffness when rest = 0). One square root and a rank-one
+// update per term: the static solve assembles the exact K at every iteration, over
+// head.glb's 69k anchors and its springs.
+Eigen::Matrix3d NewtonMatrix::block(const Eigen::Vector3d& l, double rest_m, double ks, double kd,
+                                    double c_D, double c_K) const {
+  const double len = l.norm();
+  if (!(len > 0.0)) return (c_K * ks) * Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d u = l / len;
+  double t = 1.0 - rest_m / len;
+  if (mode_ == StiffnessMode::kNewton) t = std::max(0.0, t);
+  const double a = c_K * ks * t;
+  const double b = c_D * kd + c_K * ks * (1.0 - t);
+  Eigen::Matrix3d B = b * (u * u.transpose());
+  B.diagonal().array() += a;
+  return B;
 }
 
 // Walks every term of A = c_M M + c_D D + c_K K once, handing each node's diagonal
@@ -240,8 +252,8 @@ Eigen::Matrix3d NewtonMatrix::block(const Eigen::Vector3d& l, const Eigen::Vecto
 // add_spring(spring, B). The spring and anchor blocks are symmetric (the dashpot's
 // position term is dropped), so a sink may store either triangle.
 template <typename AddDiag, typename AddSpring>
-void NewtonMatrix::walk_terms(const AllBodyKinematics& bodies, const double* x, const double* v,
-                              double c_M, double c_D, double c_K, AddDiag add_diag,
+void NewtonMatrix::walk_terms(const AllBodyKinematics& bodies, const double* x, double c_M,
+                              double c_D, double c_K, AddDiag add_diag,
                               AddSpring add_spring) const {
   const int n = model_.node_count();
   const double c_node = c_D * model_.node_damping;
@@ -250,17 +262,25 @@ void NewtonMatrix::walk_terms(const AllBodyKinematics& bodies, const double* x, 
   for (std::size_t k = 0; k < model_.springs.size(); ++k) {
     const Spring& sp = model_.springs[k];
     const Eigen::Map<const Eigen::Vector3d> xa(x + 3 * sp.a), xb(x + 3 * sp.b);
-    const Eigen::Map<const Eigen::Vector3d> va(v + 3 * sp.a), vb(v + 3 * sp.b);
-    const Eigen::Matrix3d B = block(xa - xb, va - vb, sp.rest_m, sp.ks, sp.kd, c_D, c_K);
+    const Eigen::Matrix3d B = block(xa - xb, sp.rest_m, sp.ks, sp.kd, c_D, c_K);
     add_diag(sp.a, B);
     add_diag(sp.b, B);
     add_spring(k, B);
   }
-  for (const Anchor& an : model_.anchors) {
-    Vec3 p_WQ, v_WQ;
-    bodies[static_cast<int>(an.body)].point_motion(an.p_BQ, p_WQ, v_WQ);
-    const Eigen::Map<const Eigen::Vector3d> xn(x + 3 * an.node), vn(v + 3 * an.node);
-    add_diag(an.node, block(xn - p_WQ, vn - v_WQ, an.rest_m, an.ks, an.kd, c_D, c_K));
+  // A node's anchors are consecutive in the face skins (one per blend frame of each
+  // inner point, about 13 a node on head.glb): summed before their node's block takes
+  // them (any order gives the same A).
+  const std::vector<Anchor>& anchors = model_.anchors;
+  for (std::size_t k = 0; k < anchors.size();) {
+    const int node = anchors[k].node;
+    const Eigen::Map<const Eigen::Vector3d> xn(x + 3 * node);
+    Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
+    for (; k < anchors.size() && anchors[k].node == node; ++k) {
+      const Anchor& an = anchors[k];
+      const Vec3 p_WQ = bodies[static_cast<int>(an.body)].point_position(an.p_BQ);
+      sum += block(xn - p_WQ, an.rest_m, an.ks, an.kd, c_D, c_K);
+    }
+    add_diag(node, sum);
   }
   Eigen::Matrix3d K_contact;  // bone contact: k_c n n^T on the node's own block
   for (int i : model_.bone_contact.nodes)
@@ -268,13 +288,14 @@ void NewtonMatrix::walk_terms(const AllBodyKinematics& bodies, const double* x, 
       add_diag(i, c_K * K_contact);
 }
 
-void NewtonMatrix::assemble(const AllBodyKinematics& bodies, const double* x, const double* v,
-                            double c_M, double c_D, double c_K) {
+void NewtonMatrix::assemble(const AllBodyKinematics& bodies, const double* x,
+                            const double* /*v: no term of A depends on it*/, double c_M, double c_D,
+                            double c_K) {
   if (kind_ == LinearSolverKind::kCg) {  // straight into the blocks CG multiplies with
     std::fill(upper_value_.begin(), upper_value_.end(), 0.0);
     std::fill(diag_value_.begin(), diag_value_.end(), 0.0);
     walk_terms(
-        bodies, x, v, c_M, c_D, c_K,
+        bodies, x, c_M, c_D, c_K,
         [&](int i, const Eigen::Matrix3d& B) {
           double* d = &diag_value_[9 * static_cast<std::size_t>(perm_[i])];
           for (int e = 0; e < 9; ++e) d[e] += B.data()[e];
@@ -288,7 +309,7 @@ void NewtonMatrix::assemble(const AllBodyKinematics& bodies, const double* x, co
   double* a = A_.valuePtr();
   std::fill(a, a + A_.nonZeros(), 0.0);
   walk_terms(
-      bodies, x, v, c_M, c_D, c_K,
+      bodies, x, c_M, c_D, c_K,
       [&](int i, const Eigen::Matrix3d& B) {
         const int* s = &diag_slot_[9 * i];
         for (int r = 0; r < 3; ++r)

@@ -3,7 +3,7 @@
 // gamma = BDF2's for one frame step (2/3 of 1/30 s), factorizing it and one solve, for each linear
 // solver (range 1: 0 ldlt, 1 cholmod, 2 cg). Counters: nodes, unknowns, entries of L. Run:
 // build/bin/bench_face_solver --benchmark_counters_tabular=true. BM_FaceForces: one net-force
-// evaluation of the same faces.
+// evaluation of the same faces; BM_FaceAssembleStatic: rest mode's assembly of the exact K.
 
 #include "jawsim/base/install_paths.hpp"
 #include "jawsim/lattice/forces.hpp"
@@ -87,6 +87,18 @@ void BM_FaceAssemble(benchmark::State& st) {
   f.label(st);
 }
 
+// Rest mode's assembly: the exact elastic K alone (A = K, set_clamp(false)) into the
+// direct solver's compressed columns, as the static solve does at every iteration.
+void BM_FaceAssembleStatic(benchmark::State& st) {
+  Fixture f(static_cast<int>(st.range(0)), LinearSolverKind::kCholmod);
+  f.A.set_clamp(false);
+  for (auto _ : st) {
+    f.A.assemble(f.bodies, f.scene.initial.x_W.data(), f.scene.initial.v_W.data(), 0.0, 0.0, 1.0);
+    benchmark::ClobberMemory();
+  }
+  f.label(st);
+}
+
 // One net-force evaluation (springs, anchors, node damping, gravity): what each Newton
 // iteration adds to its solve. The bodies at rest, with chew.json's velocities (zero).
 void BM_FaceForces(benchmark::State& st) {
@@ -102,6 +114,7 @@ void BM_FaceForces(benchmark::State& st) {
 }
 
 BENCHMARK(BM_FaceAssemble)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FaceAssembleStatic)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FaceForces)->DenseRange(0, 3)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FaceFactorize)->ArgsProduct({{0, 1, 2, 3}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FaceSolve)->ArgsProduct({{0, 1, 2, 3}, {0, 1, 2}})->Unit(benchmark::kMillisecond);

@@ -77,8 +77,9 @@ class NewtonMatrix {
   NewtonMatrix(const NewtonMatrix&) = delete;
   NewtonMatrix& operator=(const NewtonMatrix&) = delete;
 
-  /// Fills A = c_M M + c_D D + c_K K at positions x and velocities v (3n each, node
-  /// order), the anchor points placed by `bodies`.
+  /// Fills A = c_M M + c_D D + c_K K at positions x (3n, node order), the anchor points
+  /// placed by `bodies`. v (3n) is not read: with the dashpots' position term dropped,
+  /// no term of A depends on the velocities.
   void assemble(const AllBodyKinematics& bodies, const double* x, const double* v, double c_M,
                 double c_D, double c_K);
   /// Factorizes the assembled A (kCg: its block-Jacobi preconditioner). False when A
@@ -145,13 +146,13 @@ class NewtonMatrix {
   class Ldlt;
   std::unique_ptr<CholmodFactor> cholmod_;
   int slot(int row, int col) const;
-  Eigen::Matrix3d block(const Eigen::Vector3d& l, const Eigen::Vector3d& w, double rest_m,
-                        double ks, double kd, double c_D, double c_K) const;
+  Eigen::Matrix3d block(const Eigen::Vector3d& l, double rest_m, double ks, double kd, double c_D,
+                        double c_K) const;
   void build_pattern();
   void multiply_permuted(const Eigen::VectorXd& x, Eigen::VectorXd& y) const;
   template <typename AddDiag, typename AddSpring>
-  void walk_terms(const AllBodyKinematics& bodies, const double* x, const double* v, double c_M,
-                  double c_D, double c_K, AddDiag add_diag, AddSpring add_spring) const;
+  void walk_terms(const AllBodyKinematics& bodies, const double* x, double c_M, double c_D,
+                  double c_K, AddDiag add_diag, AddSpring add_spring) const;
   void multiply_blocks(const Eigen::VectorXd& x, Eigen::VectorXd& y) const;
   void multiply_any_permuted(const Eigen::VectorXd& x, Eigen::VectorXd& y) const;
   bool apply_factor_permuted(const Eigen::VectorXd& in, Eigen::VectorXd& out);
