@@ -99,6 +99,23 @@ void BM_FaceAssembleStatic(benchmark::State& st) {
   f.label(st);
 }
 
+// One iteration of the static solve's trust-region CG (NewtonMatrix::
+// minimize_in_trust_region stopped after it): a solve with the factor, a product with A
+// and CG's vector updates. Against BM_FaceSolve: what CG adds to the factor's solve.
+void BM_FaceTrustRegionIteration(benchmark::State& st) {
+  Fixture f(static_cast<int>(st.range(0)), static_cast<LinearSolverKind>(st.range(1)));
+  f.A.factorize();
+  Eigen::VectorXd b = Eigen::VectorXd::Ones(f.A.unknowns()), p = b;
+  TrustRegionRequest request;
+  request.radius = 1e30;
+  request.max_iterations = 1;
+  for (auto _ : st) {
+    f.A.minimize_in_trust_region(b, request, p);
+    benchmark::DoNotOptimize(p.data());
+  }
+  f.label(st);
+}
+
 // One net-force evaluation (springs, anchors, node damping, gravity): what each Newton
 // iteration adds to its solve. The bodies at rest, with chew.json's velocities (zero).
 void BM_FaceForces(benchmark::State& st) {
@@ -118,6 +135,9 @@ BENCHMARK(BM_FaceAssembleStatic)->DenseRange(0, 3)->Unit(benchmark::kMillisecond
 BENCHMARK(BM_FaceForces)->DenseRange(0, 3)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FaceFactorize)->ArgsProduct({{0, 1, 2, 3}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FaceSolve)->ArgsProduct({{0, 1, 2, 3}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FaceTrustRegionIteration)
+    ->ArgsProduct({{0, 1, 2, 3}, {0, 1}})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
