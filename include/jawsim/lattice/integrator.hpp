@@ -122,7 +122,7 @@ struct RelaxResult {
 
 /// How rest mode finds each frame's equilibrium.
 enum class RestSolver {
-  kNewton,  ///< static Newton on f(x) = 0, line search on the potential energy
+  kNewton,  ///< static Newton on f(x) = 0, a trust region on the potential energy
   kRelax,   ///< pseudo-time integration with the scene's method until at rest
 };
 const char* rest_solver_name(RestSolver solver);  ///< "newton", "relax"

@@ -52,8 +52,9 @@ std::optional<LinearSolverKind> linear_solver_from_name(const std::string& name)
 
 /// kAuto's choice on a lattice of `node_count` nodes: CHOLMOD up to kAutoCgNodes nodes and
 /// for lattices solved for their static equilibrium at every frame (rest mode: its K has
-/// no mass term and is near singular where the skin buckles, where CG's iterations grow
-/// without bound or break down, while a factorization shifts it; solve_static), else
+/// no mass term and is indefinite where the skin buckles, where block Jacobi's CG
+/// iterations grow without bound, while the static solve's trust-region CG on a
+/// factorization takes a few; solve_static), else
 /// CG. Measured on chew.json (BDF2 at 1/30 s, 3.2 s, whole run, CPU, session 17, with
 /// CG's block products and error stop; README, *Linear solver*): CHOLMOD is faster on
 /// chew.json's own head_coarse (1512 nodes: 0.22 against 0.31 s) and CG from the default
