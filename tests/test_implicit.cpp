@@ -11,6 +11,8 @@
 #include "jawsim/lattice/secant_history.hpp"
 #include "jawsim/lattice/spring_jacobian.hpp"
 
+#include "test_support.hpp"
+
 #include <gtest/gtest.h>
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -413,15 +415,7 @@ TEST(NewtonMatrix, SolversAgree) {
 // updates' geometric tail; the last update alone underestimates the error, and this
 // sheet's slow smooth modes would show it.
 TEST(NewtonMatrix, CgErrorStopMeetsItsBound) {
-  GridLatticeSpec g;
-  g.nx = 60;
-  g.ny = 60;
-  g.spacing_m = 0.002;
-  g.mass_kg = 2e-5;
-  g.ks = 60.0;
-  g.bending = true;
-  g.anchor_ks = 0.5;
-  g.anchor_depth_m = 0.004;
+  const GridLatticeSpec g = testing::anchored_sheet_spec(60);
   SkinState s;
   const SkinModel m = make_grid_lattice(g, &s);
   for (int i = 0; i < s.x_W.size(); i += 3) s.x_W[i] *= 1.05;  // stretched along X

@@ -135,5 +135,21 @@ TEST(StartAtRest, TheJawIsClosedAtTimeZeroAndDoesNotSnapShut) {
   EXPECT_LT(std::abs(gap0[true]), 1e-5);     // in contact once settled
 }
 
+// The default face's start at rest: from its unloaded mesh under gravity and its
+// anchors, the exact K stays strongly indefinite along a long path, where the static
+// solve's trust region alone ran out of its 50 iterations at 2e-3 N (found by the study's
+// scaling part, which then skipped the face as diverged); its line-searched fallback
+// must bring it to the force tolerance within them.
+TEST(StartAtRest, TheDefaultFaceReachesItsEquilibrium) {
+  const std::string dir = std::string(JAWSIM_SOURCE_ASSETS) + "/scenes/";
+  nlohmann::json j = nlohmann::json::parse(read_file(dir + "chew.json"));
+  j["skin"]["face"]["mesh"] = "../meshes/face.glb";
+  j["duration_s"] = 1.0 / 30.0;
+  const Scene scene = parse_scene(j.dump(), dir + "chew_face_rest.json");
+  Recorder rec;
+  const SimulationResult r = simulate(scene, &rec);
+  ASSERT_TRUE(r.outcome.ok()) << r.outcome.reason;
+}
+
 }  // namespace
 }  // namespace jawsim

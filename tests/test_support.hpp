@@ -2,12 +2,29 @@
 // Small lattices with known answers, shared by the tests.
 
 #include "jawsim/lattice/integrator.hpp"
+#include "jawsim/lattice/lattice_builders.hpp"
 #include "jawsim/lattice/skin_model.hpp"
 #include "jawsim/lattice/skin_state.hpp"
 
 #include <cmath>
 
 namespace jawsim::testing {
+
+/// An n x n sheet 2 mm apart on soft anchors 4 mm behind it, with bending springs: its
+/// springs dominate its anchors about 120-fold and its masses (at a frame's step) 500-fold,
+/// as on the faces, so its smooth modes are slow for CG (the linear-solver tests).
+inline GridLatticeSpec anchored_sheet_spec(int n) {
+  GridLatticeSpec g;
+  g.nx = n;
+  g.ny = n;
+  g.spacing_m = 0.002;
+  g.mass_kg = 2e-5;
+  g.ks = 60.0;
+  g.bending = true;
+  g.anchor_ks = 0.5;
+  g.anchor_depth_m = 0.004;
+  return g;
+}
 
 /// One node of mass m on a zero-rest anchor spring of stiffness k to the world origin,
 /// released from x0 along X at rest: x(t) = x0 cos(omega t), omega = sqrt(k / m);

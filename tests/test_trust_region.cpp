@@ -6,6 +6,7 @@
 
 #include "jawsim/lattice/lattice_builders.hpp"
 #include "jawsim/lattice/newton_matrix.hpp"
+#include "test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -19,16 +20,7 @@ namespace {
 // exact K is indefinite across the sheet; > 1: stretched), and a smooth right side.
 struct Sheet {
   explicit Sheet(double scale) {
-    GridLatticeSpec g;
-    g.nx = 20;
-    g.ny = 20;
-    g.spacing_m = 0.002;
-    g.mass_kg = 2e-5;
-    g.ks = 60.0;
-    g.bending = true;
-    g.anchor_ks = 0.5;
-    g.anchor_depth_m = 0.004;
-    model = make_grid_lattice(g, &state);
+    model = make_grid_lattice(testing::anchored_sheet_spec(20), &state);
     for (Eigen::Index i = 0; i < state.x_W.size(); i += 3) {
       state.x_W[i] *= scale;
       state.x_W[i + 1] *= scale;
@@ -73,6 +65,21 @@ double model_decrease(NewtonMatrix& m, const Eigen::VectorXd& b, const Eigen::Ve
   return b.dot(p) - 0.5 * p.dot(Ap);
 }
 
+// A solve whose region is too wide to bind, to a relative residual `tolerance`; returns
+// the step and, in `residual`, |A p - b| / |b| from a product with A.
+TrustRegionStep unbound_step(NewtonMatrix& m, const Eigen::VectorXd& b, double tolerance,
+                             Eigen::VectorXd& p, double& residual) {
+  TrustRegionRequest request;
+  request.radius = 1e6;
+  request.relative_tolerance = tolerance;
+  request.max_iterations = 1000;
+  const TrustRegionStep step = m.minimize_in_trust_region(b, request, p);
+  Eigen::VectorXd Ap(b.size());
+  m.multiply(p, Ap);
+  residual = (Ap - b).norm() / b.norm();
+  return step;
+}
+
 class TrustRegionCg : public ::testing::TestWithParam<LinearSolverKind> {};
 // The direct solvers, whose P the tests can multiply with (kCg's is block Jacobi).
 class TrustRegionCgDirect : public ::testing::TestWithParam<LinearSolverKind> {};
@@ -82,15 +89,11 @@ TEST_P(TrustRegionCg, UnboundRegionWithItsOwnFactorGivesTheDirectSolution) {
   const Sheet sheet(1.05);
   NewtonMatrix m(sheet.model, GetParam());
   sheet.prepare(m, /*exact=*/false, 1.0);
-  Eigen::VectorXd p(sheet.b.size()), Ap(sheet.b.size());
-  TrustRegionRequest request;
-  request.radius = 1e6;
-  request.relative_tolerance = 1e-10;
-  request.max_iterations = 1000;
-  const TrustRegionStep step = m.minimize_in_trust_region(sheet.b, request, p);
+  Eigen::VectorXd p(sheet.b.size());
+  double residual = 0.0;
+  const TrustRegionStep step = unbound_step(m, sheet.b, 1e-10, p, residual);
   EXPECT_EQ(step.end, TrustRegionEnd::kConverged);
-  m.multiply(p, Ap);
-  EXPECT_LT((Ap - sheet.b).norm(), 1e-9 * sheet.b.norm());
+  EXPECT_LT(residual, 1e-9);
   if (GetParam() != LinearSolverKind::kCg) {
     EXPECT_EQ(step.iterations, 1);
   }
@@ -104,15 +107,11 @@ TEST_P(TrustRegionCg, OldFactorPreconditionsToTheTolerance) {
   const Sheet sheet(1.05);
   NewtonMatrix m(sheet.model, GetParam());
   sheet.prepare(m, /*exact=*/true, 1.03);
-  Eigen::VectorXd p(sheet.b.size()), Ap(sheet.b.size());
-  TrustRegionRequest request;
-  request.radius = 1e6;
-  request.relative_tolerance = 1e-6;
-  request.max_iterations = 1000;
-  const TrustRegionStep step = m.minimize_in_trust_region(sheet.b, request, p);
+  Eigen::VectorXd p(sheet.b.size());
+  double residual = 0.0;
+  const TrustRegionStep step = unbound_step(m, sheet.b, 1e-6, p, residual);
   ASSERT_EQ(step.end, TrustRegionEnd::kConverged);
-  m.multiply(p, Ap);
-  EXPECT_LE((Ap - sheet.b).norm(), 1e-6 * sheet.b.norm());
+  EXPECT_LE(residual, 1e-6);
   EXPECT_GT(step.iterations, 1);
 }
 

@@ -122,14 +122,6 @@ constexpr double kMaxPredictedIterations = 4.0;  // beyond: refactor (the reuse 
 constexpr int kSecantPairs = 5;                  // L-BFGS pairs on a factorization
 constexpr double kSlowDynamicRate = 0.6;         // dynamic: slower steps try the exact A once
 
-// Iterations of a geometric decrease at the rate theta that take a quantity from
-// `excess` times its tolerance down to it: log(excess) / log(1 / theta).
-double iterations_to_tolerance(double excess, double theta) {
-  if (!(theta < 1.0)) return 1e9;  // not contracting
-  if (!(theta > 0.0) || excess <= 1.0) return 0.0;
-  return std::log(excess) / -std::log(theta);
-}
-
 // Newton iterations until eta |dx| <= 1 at the contraction theta = eta / (1 + eta),
 // from the current scaled increment `norm` (Hairer & Wanner's estimate).
 double predicted_iterations(double eta, double norm) {

@@ -8,7 +8,17 @@
 
 #include <Eigen/Core>
 
+#include <cmath>
+
 namespace jawsim {
+
+// Iterations of a geometric decrease at the rate theta that take a quantity from
+// `excess` times its tolerance down to it: log(excess) / log(1 / theta).
+inline double iterations_to_tolerance(double excess, double theta) {
+  if (!(theta < 1.0)) return 1e9;  // not contracting
+  if (!(theta > 0.0) || excess <= 1.0) return 0.0;
+  return std::log(excess) / -std::log(theta);
+}
 
 struct ImplicitWorkspace {
   ImplicitWorkspace(const SkinModel& model, LinearSolverKind kind);

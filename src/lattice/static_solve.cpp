@@ -35,6 +35,15 @@ constexpr int kStaleCgIterations = 8;
 // and for kCg's block Jacobi (which is not).
 constexpr int kMaxCgDirect = 50;
 constexpr int kMaxCgBlockJacobi = 1000;
+// Trust-region steps before the line-searched fallback takes over (static_line_search
+// says why); eat.json's frames take at most 16.
+constexpr int kTrustRegionSteps = 25;
+// The fallback's constants (static_line_search).
+constexpr double kSlowStaticRate = 0.5;                // slower fresh clamped steps try the exact K
+constexpr double kMaxPredictedStaticIterations = 8.0;  // an old K kept while it predicts this
+constexpr int kExactShifts = 4;                        // exact K, then 3 shifts, then clamped
+constexpr double kStaleDescent = 0.1;                  // Armijo share of a slow descent step
+constexpr int kMaxSlowStaticSteps = 20;                // slow descent steps in a row on one K
 
 double max_node_force(const Eigen::VectorXd& f) {
   double f2 = 0.0;
@@ -114,6 +123,20 @@ RelaxResult Integrator::solve_static(SkinState& state, const BodyMotion& bodies,
   // The potential energy at the current point, carried with it (a step taken moves it
   // to the step's end, whose energy the step's test computed).
   double e0 = potential_energy(model_, ws_.bodies, state.x_W.data());
+  static_trust_region(state, config, std::min(config.newton_max_iterations, kTrustRegionSteps), res,
+                      e0);
+  if (!res.converged && res.advance.ok() && res.steps < config.newton_max_iterations)
+    static_line_search(state, config, res, e0);
+  res.max_speed_mps = 0.0;
+  res.newton_iterations = res.steps;
+  return res;
+}
+
+// The trust-region iterations of solve_static (above), at most max_steps in all, from
+// the point in state.x_W whose force is in w.force and energy in e0.
+void Integrator::static_trust_region(SkinState& state, const RelaxConfig& config, int max_steps,
+                                     RelaxResult& res, double& e0) {
+  ImplicitWorkspace& w = *implicit_;
   const double force_norm_start = w.force.norm();
   bool exact_assembled = false;  // A holds the exact K at state.x_W
   bool try_exact = true;         // this frame's factorizations try the exact K first
@@ -133,7 +156,7 @@ RelaxResult Integrator::solve_static(SkinState& state, const BodyMotion& bodies,
       res.converged = true;
       break;
     }
-    if (res.steps >= config.newton_max_iterations) break;
+    if (res.steps >= max_steps) break;
     if (const StopReason stop = clock_.poll(); stop != StopReason::kNone) {
       res.advance = stop_result(stop, clock_, state.t_s);
       break;
@@ -218,9 +241,164 @@ RelaxResult Integrator::solve_static(SkinState& state, const BodyMotion& bodies,
     if (tr.iterations > kStaleCgIterations || tr.end == TrustRegionEnd::kIterationLimit)
       w.factor_valid = false;
   }
-  res.max_speed_mps = 0.0;
-  res.newton_iterations = res.steps;
-  return res;
+}
+
+// The fallback of solve_static: Newton with an Armijo line search on a positive definite
+// stand-in for K, the static solve of sessions 13 to 17. Where the exact K stays strongly
+// indefinite along a long path (the default face's start at rest, from its unloaded mesh
+// under gravity and its anchors), the trust region's steps stay short: every radius that
+// reaches past the model's range is a negative-curvature step into it, and the 50
+// iterations ran out at 2e-3 N, where this iteration converges in 12. It runs from where
+// the trust region stopped, with the iterations left. Its rules:
+// - K is the clamped one to start with; where a full step on a fresh clamped K does not
+//   halve the force, the exact one, and where that is not positive definite the exact
+//   one shifted by s M (s = 1e-3, 1e-2, 1e-1 of the stiffest omega^2; Levenberg-
+//   Marquardt), else the clamped one again (regularized by mu M if singular);
+// - an old factorization's full step is taken when it lowers the force, or lowers the
+//   energy by kStaleDescent of its linear prediction (Armijo; slow descent along a
+//   buckling valley, for at most kMaxSlowStaticSteps steps in a row), and kept while its
+//   rate predicts at most kMaxPredictedStaticIterations more iterations;
+// - no step raises the energy beyond its round-off.
+void Integrator::static_line_search(SkinState& state, const RelaxConfig& config, RelaxResult& res,
+                                    double& e0) {
+  ImplicitWorkspace& w = *implicit_;
+  w.factor_valid = false;  // the trust region's preconditioner may be the exact K
+  auto max_force = [](const Eigen::VectorXd& f) { return max_node_force(f); };
+  bool static_exact = false;
+  // Regularization mu M for a singular K (a free or crumpled part): mu in 1/s^2, grown
+  // tenfold per failed factorization from a millionth of the stiffest omega^2.
+  const double mu_start = 1e-6 * w.omega2_bound;
+  double mu = 0.0;
+  int slow_steps = 0;    // slow descent steps taken in a row on the current K
+  bool shifted = false;  // the factorization is the exact K + shift M, shift > 0
+  for (;;) {
+    if (!std::isfinite(res.max_force_N)) {
+      res.advance = AdvanceResult{RunStatus::kDiverged, "static solve: net force is not finite",
+                                  state.t_s, -1};
+      break;
+    }
+    if (res.max_force_N < config.force_tol_N) {
+      res.converged = true;
+      break;
+    }
+    if (res.steps >= config.newton_max_iterations) break;
+    if (const StopReason stop = clock_.poll(); stop != StopReason::kNone) {
+      res.advance = stop_result(stop, clock_, state.t_s);
+      break;
+    }
+    const bool fresh = !w.factor_valid;
+    if (fresh) {
+      slow_steps = 0;
+      // The exact Hessian once the clamped one was seen to converge slowly; where it is
+      // not positive definite (a compressed region near buckling), the exact one
+      // shifted by s M, s = 1e-3, 1e-2, 1e-1 of the stiffest omega^2 (Levenberg-
+      // Marquardt: its step still descends and keeps the exact curvature elsewhere);
+      // else the clamped K (regularized if need be). On eat.json's 91 frames (then on
+      // face.glb, 38494c8): clamped only, 480 iterations and a frame not converged; exact or
+      // clamped, 241 and 125 factorizations (40 of them exact ones that failed); with
+      // the shifts, a hand-back to the clamped K and the energy test, 180 and 51.
+      bool exact_ok = false;
+      shifted = false;
+      if (static_exact) {
+        double shift = 0.0;
+        for (int attempt = 0; attempt < kExactShifts && !exact_ok; ++attempt) {
+          exact_ok = newton_refactor(shift, 0.0, 1.0, state.x_W.data(), state.v_W.data(),
+                                     /*exact=*/true);
+          shifted = exact_ok && shift > 0.0;
+          shift = (shift == 0.0) ? 1e3 * mu_start : 10.0 * shift;
+        }
+      }
+      if (!exact_ok) {
+        static_exact = false;
+        while (!newton_refactor(mu, 0.0, 1.0, state.x_W.data(), state.v_W.data())) {
+          mu = (mu == 0.0) ? mu_start : 10.0 * mu;
+          if (!(mu < 1e12 * mu_start)) break;
+        }
+      }
+      if (!w.factor_valid) break;  // not converged, reported
+      w.factor_static = true;
+    }
+    ++res.steps;
+    ++stats_.newton_iterations;
+    ++stats_.linear_solves;
+    const bool solved = w.matrix.solve(w.force, w.delta);
+    stats_.cg_iterations += w.matrix.last_cg_iterations();
+    if (!solved) {
+      if (fresh) break;
+      w.factor_valid = false;  // an old factorization failed: a new one
+      continue;
+    }
+    const double f0 = res.max_force_N;
+    // A step is taken only if it does not raise the energy (beyond its round-off): a
+    // fall of the force alone would let Newton settle on a saddle, an equilibrium the
+    // skin would buckle away from (BuckledStrutReachesItsStableBranch).
+    const double e_roundoff = 1e-10 * std::abs(e0) + 1e-15;
+    if (!fresh) {  // an old K: its full step, or a new K at this point
+      w.x_new = state.x_W + w.delta;
+      compute_net_forces(model_, ws_.bodies, w.x_new.data(), state.v_W.data(), w.rhs.data());
+      ++stats_.force_evals;
+      const double f1 = max_force(w.rhs);
+      // Keep it while its rate theta = f1 / f0 reaches the tolerance within
+      // kMaxPredictedStaticIterations more solves; else refactor next.
+      w.factor_valid =
+          std::isfinite(f1) && iterations_to_tolerance(f1 / config.force_tol_N, f1 / f0) <=
+                                   kMaxPredictedStaticIterations;
+      bool taken = false;
+      if (std::isfinite(f1)) {
+        const double e1 = potential_energy(model_, ws_.bodies, w.x_new.data());
+        const bool falls = f1 < f0 && e1 <= e0 + e_roundoff;
+        const double slope = -w.force.dot(w.delta);  // < 0: K is positive definite
+        const bool descends = !falls && slope < 0.0 && e1 <= e0 + kStaleDescent * slope;
+        if (descends) w.factor_valid = ++slow_steps <= kMaxSlowStaticSteps;
+        if (falls || descends) {
+          state.x_W.swap(w.x_new);
+          w.force.swap(w.rhs);
+          res.max_force_N = f1;
+          e0 = e1;
+          taken = true;
+        }
+      }
+      // A dropped step leaves the iterate where it was, so the same K would give the
+      // same step again: refactor here. (A full step that lowered the force but raised
+      // the energy, with a rate that still predicted convergence, was recomputed until
+      // the iteration limit: eat.json's frame at 0.7 s spent 27 of its 50 iterations so.)
+      if (!taken) w.factor_valid = false;
+      continue;
+    }
+    // Backtracking (Armijo) on E along delta; slope dE = -f . delta.
+    const double slope = -w.force.dot(w.delta);
+    bool taken = false;
+    double alpha = 2.0;
+    for (int halving = 0; halving < 30 && !taken; ++halving) {
+      alpha *= 0.5;
+      w.x_new = state.x_W + alpha * w.delta;
+      const double e1 = potential_energy(model_, ws_.bodies, w.x_new.data());
+      compute_net_forces(model_, ws_.bodies, w.x_new.data(), state.v_W.data(), w.rhs.data());
+      ++stats_.force_evals;
+      const double f1 = max_force(w.rhs);
+      if (e1 <= e0 + 1e-4 * alpha * std::min(slope, 0.0) || (f1 < f0 && e1 <= e0 + e_roundoff)) {
+        state.x_W.swap(w.x_new);
+        w.force.swap(w.rhs);
+        res.max_force_N = f1;
+        e0 = e1;
+        taken = true;
+      }
+    }
+    if (!taken) break;  // no decrease along a fresh direction: reported as not converged
+    // A damped step was far from the solution: its K is no model of the next point's.
+    if (alpha < 1.0) w.factor_valid = false;
+    // A full step on a fresh clamped K that did not even halve the force: the clamp
+    // (compressed springs' transverse stiffness set to 0 instead of negative) is what
+    // makes it linear; near a stable equilibrium the exact K is positive definite and
+    // Newton quadratic, so the next factorization tries it.
+    // And the other way: a shifted exact K whose full step was as slow (its shift
+    // damps the soft modes of a crumpled or free part) hands back to the clamped one.
+    if (alpha == 1.0 && res.max_force_N > kSlowStaticRate * f0 && (!w.matrix.exact() || shifted)) {
+      static_exact = !w.matrix.exact();
+      w.factor_valid = false;
+    }
+    mu = 0.0;
+  }
 }
 
 }  // namespace jawsim
