@@ -102,7 +102,8 @@ bool Integrator::factor_static_preconditioner(const Eigen::VectorXd& x, bool& tr
 //
 // Each frame starts from the last two frames' equilibria carried with the anchor
 // bodies and extrapolated (start_static_solve), its first step's radius widened to the
-// old factorization's full step.
+// old factorization's full step. After kTrustRegionSteps without convergence, the
+// line-searched fallback (static_line_search) goes on from there.
 RelaxResult Integrator::solve_static(SkinState& state, const BodyMotion& bodies,
                                      const RelaxConfig& config) {
   ImplicitWorkspace& w = implicit();

@@ -166,7 +166,9 @@ class Integrator {
   /// trust-region Newton method on the potential energy, each step Steihaug's truncated
   /// CG on the exact K preconditioned by a factorization kept while it serves
   /// (static_solve.cpp), a rejected step backtracked along itself (accepting a step that
-  /// lowers the largest net force when round-off hides the energy change). Converged
+  /// lowers the largest net force when round-off hides the energy change); after 25
+  /// steps without convergence, Newton with a line search on a positive definite
+  /// stand-in for K takes over (static_solve.cpp says where it is needed). Converged
   /// when every net force is below config.force_tol_N; velocities are set to 0. steps
   /// counts Newton iterations (trial steps); never loops past
   /// config.newton_max_iterations.
