@@ -133,6 +133,27 @@ RelaxResult Integrator::solve_static(SkinState& state, const BodyMotion& bodies,
   return res;
 }
 
+// Whether the static solve ends before its next step: converged (marked in res), out of
+// steps, or stopped (the net force not finite, or the run's clock; res.advance says).
+bool Integrator::static_solve_ends(const SkinState& state, const RelaxConfig& config, int max_steps,
+                                   RelaxResult& res) {
+  if (!std::isfinite(res.max_force_N)) {
+    res.advance =
+        AdvanceResult{RunStatus::kDiverged, "static solve: net force is not finite", state.t_s, -1};
+    return true;
+  }
+  if (res.max_force_N < config.force_tol_N) {
+    res.converged = true;
+    return true;
+  }
+  if (res.steps >= max_steps) return true;
+  if (const StopReason stop = clock_.poll(); stop != StopReason::kNone) {
+    res.advance = stop_result(stop, clock_, state.t_s);
+    return true;
+  }
+  return false;
+}
+
 // The trust-region iterations of solve_static (above), at most max_steps in all, from
 // the point in state.x_W whose force is in w.force and energy in e0.
 void Integrator::static_trust_region(SkinState& state, const RelaxConfig& config, int max_steps,
@@ -148,20 +169,7 @@ void Integrator::static_trust_region(SkinState& state, const RelaxConfig& config
   request.max_iterations =
       w.matrix.kind() == LinearSolverKind::kCg ? kMaxCgBlockJacobi : kMaxCgDirect;
   for (;;) {
-    if (!std::isfinite(res.max_force_N)) {
-      res.advance = AdvanceResult{RunStatus::kDiverged, "static solve: net force is not finite",
-                                  state.t_s, -1};
-      break;
-    }
-    if (res.max_force_N < config.force_tol_N) {
-      res.converged = true;
-      break;
-    }
-    if (res.steps >= max_steps) break;
-    if (const StopReason stop = clock_.poll(); stop != StopReason::kNone) {
-      res.advance = stop_result(stop, clock_, state.t_s);
-      break;
-    }
+    if (static_solve_ends(state, config, max_steps, res)) break;
     const bool fresh = !w.factor_valid;
     if (fresh) {
       exact_assembled = factor_static_preconditioner(state.x_W, try_exact);
@@ -273,20 +281,7 @@ void Integrator::static_line_search(SkinState& state, const RelaxConfig& config,
   int slow_steps = 0;    // slow descent steps taken in a row on the current K
   bool shifted = false;  // the factorization is the exact K + shift M, shift > 0
   for (;;) {
-    if (!std::isfinite(res.max_force_N)) {
-      res.advance = AdvanceResult{RunStatus::kDiverged, "static solve: net force is not finite",
-                                  state.t_s, -1};
-      break;
-    }
-    if (res.max_force_N < config.force_tol_N) {
-      res.converged = true;
-      break;
-    }
-    if (res.steps >= config.newton_max_iterations) break;
-    if (const StopReason stop = clock_.poll(); stop != StopReason::kNone) {
-      res.advance = stop_result(stop, clock_, state.t_s);
-      break;
-    }
+    if (static_solve_ends(state, config, config.newton_max_iterations, res)) break;
     const bool fresh = !w.factor_valid;
     if (fresh) {
       slow_steps = 0;

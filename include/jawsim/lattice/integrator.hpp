@@ -212,6 +212,8 @@ class Integrator {
   bool newton_refactor(double c_M, double c_D, double c_K, const double* x, const double* v,
                        bool exact = false);
   bool factor_static_preconditioner(const Eigen::VectorXd& x, bool& try_exact);
+  bool static_solve_ends(const SkinState& state, const RelaxConfig& config, int max_steps,
+                         RelaxResult& res);
   void static_trust_region(SkinState& state, const RelaxConfig& config, int max_steps,
                            RelaxResult& res, double& e0);
   void static_line_search(SkinState& state, const RelaxConfig& config, RelaxResult& res,
