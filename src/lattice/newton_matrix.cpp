@@ -382,10 +382,15 @@ bool NewtonMatrix::apply_factor_permuted(const Eigen::VectorXd& in, Eigen::Vecto
   } else if (kind_ == LinearSolverKind::kCholmod) {
     if (!cholmod_->solve(in, out)) return false;
   } else {
-    const int n = model_.node_count();
-    for (int i = 0; i < n; ++i) out.segment<3>(3 * i) = block_inverse_[i] * in.segment<3>(3 * i);
+    apply_block_jacobi(in, out);
   }
   return out.allFinite();
+}
+
+// kCg's preconditioner: each node's inverted 3x3 diagonal block, permuted order.
+void NewtonMatrix::apply_block_jacobi(const Eigen::VectorXd& in, Eigen::VectorXd& out) const {
+  const int n = model_.node_count();
+  for (int i = 0; i < n; ++i) out.segment<3>(3 * i) = block_inverse_[i] * in.segment<3>(3 * i);
 }
 
 long long NewtonMatrix::library_allocations() {
@@ -439,9 +444,6 @@ constexpr double kCgSlowestRate = 0.99;  // cap on the estimated contraction
 // Preconditioned conjugate gradients (Saad, Alg. 9.1) on A y = b_p_ from y_p_.
 bool NewtonMatrix::solve_cg() {
   const int n = model_.node_count();
-  auto precondition = [&](const Eigen::VectorXd& in, Eigen::VectorXd& out) {
-    for (int i = 0; i < n; ++i) out.segment<3>(3 * i) = block_inverse_[i] * in.segment<3>(3 * i);
-  };
   const double b_norm = b_p_.norm();
   cg_iterations_ = 0;
   if (!(b_norm > 0.0)) {
@@ -451,7 +453,7 @@ bool NewtonMatrix::solve_cg() {
   if (!y_p_.allFinite()) y_p_.setZero();
   multiply_blocks(y_p_, q_);
   r_ = b_p_ - q_;
-  precondition(r_, z_);
+  apply_block_jacobi(r_, z_);
   p_ = z_;
   double rz = r_.dot(z_);
   const double stop = cg_tolerance_ * b_norm;
@@ -483,7 +485,7 @@ bool NewtonMatrix::solve_cg() {
       }
     }
     r_.noalias() -= alpha * q_;
-    precondition(r_, z_);
+    apply_block_jacobi(r_, z_);
     const double rz_next = r_.dot(z_);
     p_ = z_ + (rz_next / rz) * p_;
     rz = rz_next;

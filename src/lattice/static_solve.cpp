@@ -163,8 +163,7 @@ void Integrator::static_trust_region(SkinState& state, const RelaxConfig& config
   bool exact_assembled = false;  // A holds the exact K at state.x_W
   bool try_exact = true;         // this frame's factorizations try the exact K first
   bool widen = true;             // the frame's first step may reach the old factor's full step
-  TrustRegionRequest request;
-  request.relative_tolerance = kStaticForcing;
+  TrustRegionRequest request;    // its relative tolerance is set at each step
   request.node_residual_N = kStaticNodeResidualShare * config.force_tol_N;
   request.max_iterations =
       w.matrix.kind() == LinearSolverKind::kCg ? kMaxCgBlockJacobi : kMaxCgDirect;
@@ -272,7 +271,6 @@ void Integrator::static_line_search(SkinState& state, const RelaxConfig& config,
                                     double& e0) {
   ImplicitWorkspace& w = *implicit_;
   w.factor_valid = false;  // the trust region's preconditioner may be the exact K
-  auto max_force = [](const Eigen::VectorXd& f) { return max_node_force(f); };
   bool static_exact = false;
   // Regularization mu M for a singular K (a free or crumpled part): mu in 1/s^2, grown
   // tenfold per failed factorization from a millionth of the stiffest omega^2.
@@ -333,7 +331,7 @@ void Integrator::static_line_search(SkinState& state, const RelaxConfig& config,
       w.x_new = state.x_W + w.delta;
       compute_net_forces(model_, ws_.bodies, w.x_new.data(), state.v_W.data(), w.rhs.data());
       ++stats_.force_evals;
-      const double f1 = max_force(w.rhs);
+      const double f1 = max_node_force(w.rhs);
       // Keep it while its rate theta = f1 / f0 reaches the tolerance within
       // kMaxPredictedStaticIterations more solves; else refactor next.
       w.factor_valid =
@@ -371,7 +369,7 @@ void Integrator::static_line_search(SkinState& state, const RelaxConfig& config,
       const double e1 = potential_energy(model_, ws_.bodies, w.x_new.data());
       compute_net_forces(model_, ws_.bodies, w.x_new.data(), state.v_W.data(), w.rhs.data());
       ++stats_.force_evals;
-      const double f1 = max_force(w.rhs);
+      const double f1 = max_node_force(w.rhs);
       if (e1 <= e0 + 1e-4 * alpha * std::min(slope, 0.0) || (f1 < f0 && e1 <= e0 + e_roundoff)) {
         state.x_W.swap(w.x_new);
         w.force.swap(w.rhs);

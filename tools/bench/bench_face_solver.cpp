@@ -100,8 +100,9 @@ void BM_FaceAssembleStatic(benchmark::State& st) {
 }
 
 // One iteration of the static solve's trust-region CG (NewtonMatrix::
-// minimize_in_trust_region stopped after it): a solve with the factor, a product with A
-// and CG's vector updates. Against BM_FaceSolve: what CG adds to the factor's solve.
+// minimize_in_trust_region): with P = A factorized here, CG converges in its first
+// iteration, so a call is one solve with the factor, one product with A and CG's vector
+// updates. Against BM_FaceSolve: what CG adds to the factor's solve.
 void BM_FaceTrustRegionIteration(benchmark::State& st) {
   Fixture f(static_cast<int>(st.range(0)), static_cast<LinearSolverKind>(st.range(1)));
   f.A.factorize();

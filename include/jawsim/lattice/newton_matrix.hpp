@@ -157,6 +157,7 @@ class NewtonMatrix {
   void multiply_blocks(const Eigen::VectorXd& x, Eigen::VectorXd& y) const;
   void multiply_any_permuted(const Eigen::VectorXd& x, Eigen::VectorXd& y) const;
   bool apply_factor_permuted(const Eigen::VectorXd& in, Eigen::VectorXd& out);
+  void apply_block_jacobi(const Eigen::VectorXd& in, Eigen::VectorXd& out) const;
   bool solve_cg();
 
   const SkinModel& model_;

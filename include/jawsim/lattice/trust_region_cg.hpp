@@ -41,7 +41,9 @@ enum class TrustRegionEnd {
 
 struct TrustRegionStep {
   TrustRegionEnd end = TrustRegionEnd::kFailed;
-  int iterations = 0;             ///< CG iterations (factor solves after the first)
+  /// CG iterations, each one product with A and one factor solve (the solve of the
+  /// first residual included; one more when the iteration limit ends it)
+  int iterations = 0;
   double radius = 0.0;            ///< the radius used (after widening), sqrt(J)
   double step_norm = 0.0;         ///< |p|_P, sqrt(J)
   double model_decrease_J = 0.0;  ///< -m(p) >= 0, the energy drop the model predicts
